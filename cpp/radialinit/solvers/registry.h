@@ -1,0 +1,27 @@
+// The table of minimal and non-minimal solvers, read by the bindings (one
+// Python function and one batch function per entry) and by the estimators.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "radialinit/types.h"
+
+namespace radialinit {
+
+using SolverFn = int (*)(const Points2& x1, const Points2& x2, RadialSolutions* out);
+
+struct SolverInfo {
+  std::string name;     // as in CONVENTIONS.md, e.g. "f_l1l2_9pt"
+  int num_points;       // sample size (minimal number for least-squares solvers)
+  bool least_squares;   // accepts more than num_points correspondences
+  int max_solutions;    // upper bound on the number of returned solutions
+  bool essential;       // true: M is E on calibrated coordinates; false: F
+  SolverFn solve;
+  std::string doc;
+};
+
+const std::vector<SolverInfo>& solver_table();
+const SolverInfo& find_solver(const std::string& name);  // throws std::invalid_argument
+
+}  // namespace radialinit
