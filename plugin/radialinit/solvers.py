@@ -49,6 +49,7 @@ class SolverSpec:
     least_squares: bool
     max_solutions: int
     essential: bool
+    single_lambda: bool
 
 
 SOLVERS: dict[str, SolverSpec] = {row[0]: SolverSpec(*row) for row in _core.SOLVER_TABLE}

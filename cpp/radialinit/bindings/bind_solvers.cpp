@@ -84,7 +84,8 @@ void bind_solvers(py::module_& m) {
     m.def((s.name + "_batch").c_str(),
           [sp](const DoubleArray& x1s, const DoubleArray& x2s) { return solve_batch(*sp, x1s, x2s); },
           py::arg("x1s"), py::arg("x2s"), ("Batch version of " + s.name + ".").c_str());
-    names.append(py::make_tuple(s.name, s.num_points, s.least_squares, s.max_solutions, s.essential));
+    names.append(py::make_tuple(s.name, s.num_points, s.least_squares, s.max_solutions, s.essential,
+                                s.single_lambda));
   }
   m.attr("SOLVER_TABLE") = names;
 }

@@ -8,7 +8,7 @@ namespace radialinit {
 
 const std::vector<SolverInfo>& solver_table() {
   static const std::vector<SolverInfo> table = {
-      // {name, num_points, least_squares, max_solutions, essential, fn, doc}
+      // {name, num_points, least_squares, max_solutions, essential, single_lambda, fn, doc}
   };
   return table;
 }

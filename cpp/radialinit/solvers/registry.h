@@ -17,6 +17,7 @@ struct SolverInfo {
   bool least_squares;   // accepts more than num_points correspondences
   int max_solutions;    // upper bound on the number of returned solutions
   bool essential;       // true: M is E on calibrated coordinates; false: F
+  bool single_lambda;   // lambda1 == lambda2 by construction (f_l_*, e_l_*)
   SolverFn solve;
   std::string doc;
 };
