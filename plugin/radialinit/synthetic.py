@@ -188,10 +188,10 @@ def make_two_view(
     x1 = np.vstack([x1, rng.random((n_false, 2)) * [w, h]])
     x2 = np.vstack([x2, rng.random((n_false, 2)) * [w, h]])
     inliers = np.r_[np.ones(n_true, bool), np.zeros(n_false, bool)]
+    order = rng.permutation(num_points)
     if noise_px > 0:
         x1 = x1 + rng.normal(scale=noise_px, size=x1.shape)
         x2 = x2 + rng.normal(scale=noise_px, size=x2.shape)
-    order = rng.permutation(num_points)
     return TwoViewProblem(
         x1_px=x1[order], x2_px=x2[order], inliers=inliers[order], image_size=(w, h), focal=focal,
         lambda1_n=float(lambda1), lambda2_n=float(lambda2), R=R, t=t,
