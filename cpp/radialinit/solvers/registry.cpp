@@ -9,6 +9,30 @@ namespace radialinit {
 const std::vector<SolverInfo>& solver_table() {
   static const std::vector<SolverInfo> table = {
       // {name, num_points, least_squares, max_solutions, essential, single_lambda, fn, doc}
+      {"f_l1l2_9pt", 9, false, 24, false, false, f_l1l2_9pt,
+       "F + lambda1 + lambda2, minimal 9-point Groebner-basis solver (seed 4.1): reduced template, basis selection"},
+      {"f_l1l2_9pt_std", 9, false, 24, false, false, f_l1l2_9pt_std,
+       "f_l1l2_9pt with a fixed (standard) basis instead of basis selection; for benchmarking"},
+      {"f_l1l2_9pt_seed", 9, false, 24, false, false, f_l1l2_9pt_seed,
+       "f_l1l2_9pt on the seed's big template (4.1.3), basis selection; for benchmarking"},
+      {"f_l1l2_16pt", 16, true, 1, false, false, f_l1l2_16pt,
+       "F, lambda1, lambda2 from >= 16 points, linear least squares (seed 6.1.3 (iv))."},
+      {"f_l1l2_12pt", 12, false, 4, false, false, f_l1l2_12pt,
+       "F, lambda1, lambda2 from 12 points, generalized eigenvalue problem (seed 5, Eq. 26)."},
+      {"f_l_9pt", 9, false, 6, false, true, f_l_9pt,
+       "F and one lambda from 9 points, Fitzgibbon's quadratic eigenvalue problem."},
+      {"e_l_6pt", 6, false, 52, true, true, e_l_6pt,
+       "E + lambda, minimal 6-point Groebner-basis solver (seed 4.2) on calibrated coordinates: reduced template, basis selection"},
+      {"e_l_6pt_std", 6, false, 52, true, true, e_l_6pt_std,
+       "e_l_6pt with a fixed (standard) basis instead of basis selection; for benchmarking"},
+      {"e_l_6pt_tuned", 6, false, 52, true, true, e_l_6pt_tuned,
+       "e_l_6pt on the seed's fine-tuned template (4.2.2), basis selection; for benchmarking"},
+      {"e_l_6pt_seed", 6, false, 52, true, true, e_l_6pt_seed,
+       "e_l_6pt on the seed's degree-8 template (4.2.2), basis selection; for benchmarking"},
+      {"f_l_8pt", 8, false, 16, false, true, f_l_8pt,
+       "F + lambda with det F = 0, minimal 8-point Groebner-basis solver (Kukelova & Pajdla 2007): reduced template, basis selection"},
+      {"f_l_8pt_std", 8, false, 16, false, true, f_l_8pt_std,
+       "f_l_8pt with a fixed (standard) basis instead of basis selection; for benchmarking"},
   };
   return table;
 }

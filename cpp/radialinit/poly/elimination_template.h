@@ -1,0 +1,66 @@
+// The generic elimination-template solver (seed §3; Byröd, Josephson, Åström,
+// ICCV 2007 for the basis selection). A problem supplies its equations as
+// Polynomials and a generated template header (cpp/radialinit/templates/,
+// written by scripts/gen_templates.py) describing an EliminationTemplate.
+//
+// solve(): fill the template C (rows = equation × multiplier, columns
+// ordered E | R | P); one LU with partial pivoting on the E and R columns
+// (seed eq 5); X_R = -U_R2^{-1} C_R2 X_P (eq 8); with basis selection, a
+// column-pivoted QR of the P-only rows picks the basis among P and expresses
+// the other P monomials in it; the action matrix of the action variable x_a;
+// its eigenvectors are the basis monomials at the solutions.
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "radialinit/poly/polynomial.h"
+
+namespace radialinit {
+
+// Plain data, as generated (see scripts/templategen/emit.py).
+struct EliminationTemplate {
+  const char* name;
+  int nvars, num_equations, rows, cols, num_e, num_r, num_p, dim, action_variable;
+  bool basis_selection;  // false: P is a fixed basis (P = B)
+  int unit_position;     // position of the monomial 1 within P
+  const int* support_sizes;      // [num_equations]
+  const int* support_exponents;  // [sum support_sizes][nvars], per equation
+  const int* row_equation;       // [rows]
+  const int* row_multiplier;     // [rows][nvars]
+  const int* row_columns;        // per row, one column per term of its equation (-1: dropped)
+  const int* column_exponents;   // [cols][nvars]
+  const int* action_target;      // [num_p] column of x_a * P_j
+  const int* variable_position;  // [nvars] position of x_v within P
+};
+
+namespace poly {
+
+class TemplateSolver {
+ public:
+  // `space` must contain every monomial of every equation support.
+  TemplateSolver(const EliminationTemplate& t, const MonomialSpace& space);
+
+  const EliminationTemplate& spec() const { return t_; }
+
+  // Appends the real solutions (each a vector of nvars values) and returns their
+  // number; 0 when the instance is degenerate (a zero pivot or a singular
+  // block). Never throws on finite input.
+  int solve(const std::vector<Polynomial>& equations, std::vector<Eigen::VectorXd>* solutions) const;
+
+  // The action matrix and the map S (P monomials in basis coordinates: X_P =
+  // S X_B) for one instance; false when degenerate. Exposed for tests.
+  bool action_matrix(const std::vector<Polynomial>& equations, Eigen::MatrixXd* M,
+                     Eigen::MatrixXd* S) const;
+
+ private:
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  void fill(const std::vector<Polynomial>& equations, RowMatrix* C) const;
+
+  const EliminationTemplate& t_;
+  std::vector<int> term_index_;   // per equation term: index in the MonomialSpace
+  std::vector<int> term_offset_;  // per equation: first term
+};
+
+}  // namespace poly
+}  // namespace radialinit

@@ -1,0 +1,125 @@
+// E + λ from 6 correspondences on calibrated coordinates (seed §4.2), 52 solutions.
+// Convention u2ᵀ E u1 = 0, u_i = (x, y, 1 + λ r²), E33 = 1; the derivation of
+// the eleven equations in x = (E23, E31, E32, λ) is in
+// scripts/templategen/problems/e_l_6pt.py (the same steps, over Z_p).
+#include <Eigen/Dense>
+
+#include "radialinit/poly/elimination_template.h"
+#include "radialinit/poly/polynomial.h"
+#include "radialinit/solvers/solvers.h"
+#include "radialinit/templates/e_l_6pt.h"
+#include "radialinit/templates/e_l_6pt_seed.h"
+#include "radialinit/templates/e_l_6pt_std.h"
+#include "radialinit/templates/e_l_6pt_tuned.h"
+
+namespace radialinit {
+
+namespace {
+
+using poly::MonomialSpace;
+using poly::Polynomial;
+
+const MonomialSpace& space() {
+  static const MonomialSpace s(4, 6);
+  return s;
+}
+
+// Exponents of the 9 trailing monomials [E23λ, E31λ, E32λ, λ², E23, E31, E32, λ, 1]
+// of the epipolar monomial vector (the support of every g_i).
+constexpr int kGMonomials[9][4] = {{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}, {0, 0, 0, 2}, {1, 0, 0, 0},
+                                   {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}};
+
+// The 6×15 epipolar system in the order [E11, E12, E21, E22, E13λ, E13 | E23λ,
+// E31λ, E32λ, λ², E23, E31, E32, λ, 1], G–J eliminated: the rows of G hold
+// g_1..g_6 (eq 18). False if the 6×6 block is singular.
+bool eliminate_epipolar(const Points2& x1, const Points2& x2, Eigen::Matrix<double, 6, 9>* G) {
+  Eigen::Matrix<double, 6, 15> A;
+  for (int i = 0; i < 6; ++i) {
+    const double a = x1[i](0), b = x1[i](1), c = x2[i](0), d = x2[i](1);
+    const double r1 = a * a + b * b, r2 = c * c + d * d;
+    A.row(i) << c * a, c * b, d * a, d * b, c * r1, c, d * r1, r2 * a, r2 * b, r1 * r2, d, a, b,
+        r1 + r2, 1.0;
+  }
+  const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(A.leftCols<6>());
+  if (lu.rank() < 6) return false;
+  *G = lu.solve(A.rightCols<9>());
+  return G->allFinite();
+}
+
+std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 6, 9>& G) {
+  static const std::vector<int> index = [] {
+    std::vector<int> v;
+    for (const auto& m : kGMonomials) v.push_back(space().index(m));
+    return v;
+  }();
+  std::vector<Polynomial> g(6, Polynomial(space()));
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 9; ++k) g[i][index[k]] = G(i, k);
+  return g;
+}
+
+// E of eq 23 (row-major), in our convention.
+std::vector<Polynomial> essential_matrix(const std::vector<Polynomial>& g) {
+  const MonomialSpace& s = space();
+  return {-g[0], -g[1], -g[5], -g[2], -g[3], Polynomial::variable(s, 0),
+          Polynomial::variable(s, 1), Polynomial::variable(s, 2), Polynomial::constant(s, 1.0)};
+}
+
+// Eqs 20-22: the epipolar remainder, det E and the nine entries of
+// 2 E Eᵀ E - trace(E Eᵀ) E.
+std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
+  const std::vector<Polynomial> E = essential_matrix(g);
+  const Polynomial lambda = Polynomial::variable(space(), 3);
+  std::vector<Polynomial> out = {lambda * E[2] + g[4], poly::det3(E.data())};
+  std::vector<Polynomial> EEt;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      EEt.push_back(E[3 * i] * E[3 * j] + E[3 * i + 1] * E[3 * j + 1] + E[3 * i + 2] * E[3 * j + 2]);
+  const Polynomial trace = EEt[0] + EEt[4] + EEt[8];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      out.push_back(2.0 * (EEt[3 * i] * E[j] + EEt[3 * i + 1] * E[3 + j] + EEt[3 * i + 2] * E[6 + j]) -
+                    trace * E[3 * i + j]);
+  return out;
+}
+
+int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x2,
+               RadialSolutions* out) {
+  out->clear();
+  Eigen::Matrix<double, 6, 9> G;
+  if (!eliminate_epipolar(x1, x2, &G)) return 0;
+  const std::vector<Polynomial> g = g_polynomials(G);
+  static thread_local std::vector<Eigen::VectorXd> xs;
+  xs.clear();
+  const poly::TemplateSolver solver(t, space());
+  solver.solve(reduced_system(g), &xs);
+  for (const Eigen::VectorXd& x : xs) {
+    // Eq 19: back-substitution of the eliminated entries.
+    Eigen::Matrix3d E;
+    E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
+        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), x(0), x(1), x(2), 1.0;
+    if (!E.allFinite()) continue;
+    out->push_back({canonical_matrix(E), x(3), x(3)});
+  }
+  return static_cast<int>(out->size());
+}
+
+}  // namespace
+
+int e_l_6pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(templates::e_l_6pt::data(), x1, x2, out);
+}
+
+int e_l_6pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(templates::e_l_6pt_std::data(), x1, x2, out);
+}
+
+int e_l_6pt_tuned(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(templates::e_l_6pt_tuned::data(), x1, x2, out);
+}
+
+int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(templates::e_l_6pt_seed::data(), x1, x2, out);
+}
+
+}  // namespace radialinit

@@ -1,0 +1,110 @@
+// F + λ1 + λ2 from 9 correspondences (seed §4.1), 24 solutions.
+// Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ_i r²), F33 = 1; the derivation of
+// the four equations in x = (F31, F32, λ1, λ2) is in
+// scripts/templategen/problems/f_l1l2_9pt.py (the same steps, over Z_p).
+#include <Eigen/Dense>
+
+#include "radialinit/poly/elimination_template.h"
+#include "radialinit/poly/polynomial.h"
+#include "radialinit/solvers/solvers.h"
+#include "radialinit/templates/f_l1l2_9pt.h"
+#include "radialinit/templates/f_l1l2_9pt_seed.h"
+#include "radialinit/templates/f_l1l2_9pt_std.h"
+
+namespace radialinit {
+
+namespace {
+
+using poly::MonomialSpace;
+using poly::Polynomial;
+
+const MonomialSpace& space() {
+  static const MonomialSpace s(4, 5);
+  return s;
+}
+
+// Exponents of the 7 trailing monomials [F32λ2, λ1λ2, F31, F32, λ1, λ2, 1] of
+// the epipolar monomial vector (the support of every g_i).
+constexpr int kGMonomials[7][4] = {{0, 1, 0, 1}, {0, 0, 1, 1}, {1, 0, 0, 0}, {0, 1, 0, 0},
+                                   {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}};
+
+// The 9×16 epipolar system in the order [F11, F12, F21, F22, F13λ1, F13,
+// F23λ1, F23, F31λ2 | F32λ2, λ1λ2, F31, F32, λ1, λ2, 1], G–J eliminated: the
+// rows of G hold g_1..g_9 (eq 12). False if the 9×9 block is singular.
+bool eliminate_epipolar(const Points2& x1, const Points2& x2, Eigen::Matrix<double, 9, 7>* G) {
+  Eigen::Matrix<double, 9, 16> A;
+  for (int i = 0; i < 9; ++i) {
+    const double a = x1[i](0), b = x1[i](1), c = x2[i](0), d = x2[i](1);
+    const double r1 = a * a + b * b, r2 = c * c + d * d;
+    A.row(i) << c * a, c * b, d * a, d * b, c * r1, c, d * r1, d, r2 * a, r2 * b, r1 * r2, a, b,
+        r1, r2, 1.0;
+  }
+  const Eigen::FullPivLU<Eigen::Matrix<double, 9, 9>> lu(A.leftCols<9>());
+  if (lu.rank() < 9) return false;
+  *G = lu.solve(A.rightCols<7>());
+  return G->allFinite();
+}
+
+std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 9, 7>& G) {
+  std::vector<Polynomial> g(9, Polynomial(space()));
+  for (int i = 0; i < 9; ++i)
+    for (int k = 0; k < 7; ++k) g[i][space().index(kGMonomials[k])] = G(i, k);
+  return g;
+}
+
+// Eq 14: the degree 2, 3, 3, 5 equations.
+std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
+  const MonomialSpace& s = space();
+  const Polynomial f31 = Polynomial::variable(s, 0), f32 = Polynomial::variable(s, 1);
+  const Polynomial l1 = Polynomial::variable(s, 2), l2 = Polynomial::variable(s, 3);
+  const Polynomial f13 = -g[5], f23 = -g[7];
+  const Polynomial F[9] = {-g[0], -g[1], f13, -g[2], -g[3], f23, f31, f32,
+                           Polynomial::constant(s, 1.0)};
+  std::vector<Polynomial> eqs = {f31 * l2 + g[8], l1 * f13 + g[4], l1 * f23 + g[6], poly::det3(F)};
+  for (Polynomial& e : eqs) {
+    const double m = e.max_abs();  // row scaling: comparable pivots
+    if (m > 0.0) e *= 1.0 / m;
+  }
+  return eqs;
+}
+
+int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x2,
+               RadialSolutions* out) {
+  out->clear();
+  Eigen::Matrix<double, 9, 7> G;
+  if (!eliminate_epipolar(x1, x2, &G)) return 0;
+  const std::vector<Polynomial> g = g_polynomials(G);
+  static thread_local std::vector<Eigen::VectorXd> xs;
+  xs.clear();
+  const poly::TemplateSolver solver(t, space());
+  const std::vector<Polynomial> eqs = reduced_system(g);
+  solver.solve(eqs, &xs);
+  const poly::NewtonPolisher newton(eqs);
+  for (Eigen::VectorXd& x : xs) {
+    newton.polish(x.data(), 2);
+    // Eq 13: back-substitution of the eliminated entries.
+    Eigen::Matrix3d F;
+    F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
+        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), -g[7].evaluate(x.data()), x(0), x(1),
+        1.0;
+    if (!F.allFinite()) continue;
+    out->push_back({canonical_matrix(F), x(2), x(3)});
+  }
+  return static_cast<int>(out->size());
+}
+
+}  // namespace
+
+int f_l1l2_9pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(templates::f_l1l2_9pt::data(), x1, x2, out);
+}
+
+int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(templates::f_l1l2_9pt_std::data(), x1, x2, out);
+}
+
+int f_l1l2_9pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(templates::f_l1l2_9pt_seed::data(), x1, x2, out);
+}
+
+}  // namespace radialinit

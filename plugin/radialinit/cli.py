@@ -1,0 +1,217 @@
+"""The ``radialinit`` command.
+
+``radialinit reconstruct IMAGE_DIR OUTPUT_DIR`` builds a sparse model that
+starts from our radial-distortion two-view estimate; ``radialinit compare``
+runs it beside both COLMAP baselines and writes an HTML report.
+
+Failures the user can fix end with a non-zero status and a one-line reason on
+stderr (``--debug`` shows the traceback). SIGINT / SIGTERM stop the run at
+once: the images and any given database are untouched, OUTPUT_DIR keeps its
+``INCOMPLETE`` marker, and a rerun restarts cleanly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import signal
+import sys
+import threading
+from pathlib import Path
+
+log = logging.getLogger("radialinit")
+
+EXIT_FAILURE = 1
+EXIT_INTERRUPTED = 130
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("image_dir", metavar="IMAGE_DIR", type=Path,
+                   help="folder of images (searched recursively); never modified")
+    p.add_argument("output_dir", metavar="OUTPUT_DIR", type=Path,
+                   help="where to write the results (created if missing; written atomically)")
+    p.add_argument("--camera-mode", choices=["single", "per-folder", "per-image"], default="single",
+                   help="one camera for all images (default), one per sub-folder, or one per image")
+    p.add_argument("--database", type=Path, metavar="PATH",
+                   help="an existing COLMAP database to start from (its features and matches are reused); "
+                        "it is copied into OUTPUT_DIR and never modified")
+    p.add_argument("--focal-prior", type=float, metavar="PX",
+                   help="known focal length in pixels: estimate E + lambda instead of F + lambda")
+    p.add_argument("--threads", type=int, default=-1, metavar="N",
+                   help="number of threads (default: all cores)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--refine-principal-point", action="store_true",
+                   help="also refine the principal point in bundle adjustment")
+    loud = p.add_mutually_exclusive_group()
+    loud.add_argument("--verbose", "-v", action="store_true", help="more messages, including COLMAP's own log")
+    loud.add_argument("--quiet", "-q", action="store_true", help="warnings and errors only, no progress bars")
+    p.add_argument("--debug", action="store_true", help="show the full traceback on errors")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="radialinit",
+        description="Structure-from-motion for fisheye cameras that starts right: a radial-distortion "
+                    "two-view estimate (division model) seeds COLMAP's incremental mapping.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    rec = sub.add_parser(
+        "reconstruct", help="build a sparse model (OUTPUT_DIR/sparse/0, summary.json)",
+        description="Extract and match SIFT features, estimate the first image pair with the division model "
+                    "(lambda, focal, relative pose), re-verify every pair with that camera, and run COLMAP's "
+                    "incremental mapping from it. Writes OUTPUT_DIR/database.db, OUTPUT_DIR/sparse/<i>/ "
+                    "(COLMAP binary, largest model first) and OUTPUT_DIR/summary.json.",
+    )
+    _add_common(rec)
+    rec.add_argument("--init", choices=["radial", "colmap", "colmap-division"], default="radial",
+                     help="radial: our estimate (default); colmap: COLMAP's default (SIMPLE_RADIAL, no lambda); "
+                          "colmap-division: COLMAP with SIMPLE_DIVISION from k = 0, no lambda estimate")
+    rec.set_defaults(run=_run_reconstruct)
+
+    cmp_ = sub.add_parser(
+        "compare", help="run radial, colmap and colmap-division on the same features; write report.html",
+        description="Run all three initialisations on the same features and write OUTPUT_DIR/<method>/..., "
+                    "OUTPUT_DIR/report.html (self-contained) and OUTPUT_DIR/report.json.",
+    )
+    _add_common(cmp_)
+    cmp_.add_argument("--ground-truth", type=Path, metavar="DIR",
+                      help="COLMAP model of the true cameras and poses (cameras/images .txt or .bin), "
+                           "to measure pose and calibration errors")
+    cmp_.set_defaults(run=_run_compare)
+    return parser
+
+
+def _options(args, init: str = "radial"):
+    from radialinit.colmap_init import ReconstructOptions
+
+    return ReconstructOptions(
+        init=init,
+        camera_mode=args.camera_mode,
+        focal_prior=args.focal_prior,
+        num_threads=args.threads,
+        seed=args.seed,
+        refine_principal_point=args.refine_principal_point,
+        show_progress=not args.quiet,
+    )
+
+
+def _run_reconstruct(args, token) -> None:
+    from radialinit.colmap_init import reconstruct
+
+    s = reconstruct(args.image_dir, args.output_dir, _options(args, args.init), args.database, token)
+    log.info(
+        "%s: %d/%d images registered, %d points, %.3f px mean reprojection error, %.1f s -> %s",
+        args.init, s["num_registered_images"], s["num_images"], s["num_points3D"],
+        s["mean_reprojection_error_px"], s["runtime_s"], args.output_dir,
+    )
+    if s["init"].get("fallback"):
+        log.warning("used COLMAP's default initialisation: %s", s["init"]["fallback"])
+
+
+def _run_compare(args, token) -> None:
+    from radialinit.colmap_init import compare
+
+    rep = compare(args.image_dir, args.output_dir, _options(args), args.ground_truth, args.database, token)
+    for name, row in rep["methods"].items():
+        log.info("%-16s %d/%d registered, %.3f px", name, row["num_registered_images"], row["num_images"],
+                 row["mean_reprojection_error_px"] or float("nan"))
+    log.info("report: %s", Path(args.output_dir) / "report.html")
+
+
+def _setup_logging(args) -> None:
+    from radialinit.colmap_init import quiet_colmap
+
+    level = logging.WARNING if args.quiet else logging.DEBUG if args.verbose else logging.INFO
+    logging.basicConfig(level=level, format="%(levelname)s: %(message)s" if args.verbose else "%(message)s")
+    logging.getLogger("radialinit").setLevel(level)
+    quiet_colmap(verbose=args.verbose)
+
+
+def _validate(args) -> str | None:
+    if args.threads == 0 or args.threads < -1:
+        return f"--threads must be a positive integer or -1, got {args.threads}"
+    if args.seed < 0:
+        return f"--seed must be non-negative, got {args.seed}"
+    if args.focal_prior is not None and not (args.focal_prior > 0 and args.focal_prior < float("inf")):
+        return f"--focal-prior must be a positive number of pixels, got {args.focal_prior}"
+    return None
+
+
+def _run_in_worker(fn, *args):
+    """Run ``fn`` in a worker thread so that SIGINT / SIGTERM reach the main
+    thread while COLMAP computes; re-raise the worker's exception here."""
+    outcome = {}
+
+    def target():
+        try:
+            outcome["value"] = fn(*args)
+        except BaseException as e:  # handed to the main thread
+            outcome["error"] = e
+
+    worker = threading.Thread(target=target, name="radialinit-worker", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.1)
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome.get("value")
+
+
+class _Interrupted(Exception):
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _raise_interrupted(signum, frame):
+    raise _Interrupted(signum)
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    problem = _validate(args)
+    if problem:
+        parser.error(problem)
+    _setup_logging(args)
+
+    import pycolmap
+
+    from radialinit.colmap_init import ReconstructionError
+
+    token = pycolmap.CancellationToken()
+    previous = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        _run_in_worker(args.run, args, token)
+    except _Interrupted as e:
+        token.cancel()
+        print(f"radialinit: interrupted ({e}); {args.output_dir} is marked INCOMPLETE, "
+              "the input is untouched; rerun to restart", file=sys.stderr, flush=True)
+        logging.shutdown()
+        # The COLMAP call in the worker cannot be joined promptly; leave at once.
+        os._exit(EXIT_INTERRUPTED)
+    except (ReconstructionError, ValueError, OSError) as e:
+        if args.debug:
+            raise
+        print(f"radialinit: error: {_one_line(e)}", file=sys.stderr)
+        return EXIT_FAILURE
+    except Exception as e:  # an unexpected failure: still one line unless --debug
+        if args.debug:
+            raise
+        print(f"radialinit: error: {type(e).__name__}: {_one_line(e)} (rerun with --debug for details)",
+              file=sys.stderr)
+        return EXIT_FAILURE
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+    return 0
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,594 @@
+"""Ray casting of textured scenes made of rectangles (planes, boxes) through
+a distorting camera, to make fisheye photographs with known ground truth.
+
+* Cameras follow COLMAP exactly (pixel centres at ``i + 0.5``, camera frame
+  x right, y down, z forward): :class:`DivisionCamera` (``SIMPLE_DIVISION``),
+  :class:`EquidistantCamera` (``OPENCV_FISHEYE`` with ``k1..k4 = 0``, i.e.
+  ``r = f θ``) and :class:`PinholeCamera` (``SIMPLE_PINHOLE``).
+* Poses are ``cam_from_world``: ``X_cam = R X_world + t`` (:class:`Pose`).
+* A scene is a list of :class:`Quad` (a parallelogram with a
+  :class:`Texture`), lights and a sky. :func:`render` casts ``ss × ss`` rays
+  per pixel (supersampling), shades Lambertian surfaces with hard shadows and
+  samples textures trilinearly from a mip pyramid chosen by the ray footprint.
+* :func:`photo` turns linear radiance into an 8-bit photograph (vignetting,
+  sensor noise, sRGB-like gamma).
+
+Every step is vectorised in numpy; the rays are processed in chunks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from radialinit._validate import check_positive
+
+__all__ = [
+    "DivisionCamera",
+    "EquidistantCamera",
+    "PinholeCamera",
+    "Pose",
+    "Texture",
+    "Quad",
+    "PointLight",
+    "DirectionalLight",
+    "Scene",
+    "box",
+    "render",
+    "photo",
+    "pixel_centers",
+    "pixel_angular_size",
+]
+
+
+# ----------------------------------------------------------------- cameras
+
+
+def pixel_centers(width: int, height: int) -> np.ndarray:
+    """(H*W, 2) pixel centres in COLMAP's convention, row-major."""
+    xs, ys = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
+    return np.column_stack([xs.ravel(), ys.ravel()])
+
+
+@dataclass(frozen=True)
+class _RadialCamera:
+    """Shared part of the radially symmetric models: ``x0 = (x - c) / f``."""
+
+    width: int
+    height: int
+    f: float
+    cx: float
+    cy: float
+
+    def __post_init__(self):
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name} must be a positive integer, got {v!r}")
+        check_positive(self.f, "f")
+        for name in ("cx", "cy") + (("k",) if hasattr(self, "k") else ()):
+            if not np.isfinite(float(getattr(self, name))):
+                raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
+
+    def _calibrated(self, x_px) -> np.ndarray:
+        x = np.asarray(x_px, dtype=float).reshape(-1, 2)
+        return (x - (self.cx, self.cy)) / self.f
+
+    def _pixels(self, x0) -> np.ndarray:
+        return x0 * self.f + (self.cx, self.cy)
+
+    def unproject(self, x_px) -> np.ndarray:
+        """Unit viewing rays (N, 3) in the camera frame of pixels (N, 2)."""
+        rays = self._rays(self._calibrated(x_px))
+        return rays / np.linalg.norm(rays, axis=1, keepdims=True)
+
+    def project(self, X_cam) -> np.ndarray:
+        """Pixels (N, 2) of camera-frame points (N, 3) (directions are enough)."""
+        X = np.asarray(X_cam, dtype=float).reshape(-1, 3)
+        return self._pixels(self._calibrated_from_ray(X))
+
+    def to_pycolmap(self, camera_id: int = 1):
+        import pycolmap
+
+        cam = pycolmap.Camera(
+            model=self.colmap_model, width=int(self.width), height=int(self.height), params=list(self.colmap_params)
+        )
+        cam.camera_id = int(camera_id)
+        return cam
+
+    def angle_deg(self, x1_px, x2_px) -> float:
+        """Angle in degrees between the viewing rays of two pixels."""
+        a, b = self.unproject([x1_px, x2_px])
+        return float(np.degrees(np.arccos(np.clip(a @ b, -1.0, 1.0))))
+
+    def fov_deg(self) -> dict:
+        """Horizontal, vertical (through the principal point) and diagonal
+        (corner to corner) field of view in degrees."""
+        w, h = self.width, self.height
+        return {
+            "horizontal": self.angle_deg((0.0, self.cy), (w, self.cy)),
+            "vertical": self.angle_deg((self.cx, 0.0), (self.cx, h)),
+            "diagonal": self.angle_deg((0.0, 0.0), (w, h)),
+        }
+
+
+@dataclass(frozen=True)
+class DivisionCamera(_RadialCamera):
+    """COLMAP ``SIMPLE_DIVISION`` (f, cx, cy, k): the ray of ``x0`` is
+    ``(x0, 1 + k |x0|²)``."""
+
+    k: float = 0.0
+    colmap_model = "SIMPLE_DIVISION"
+
+    @property
+    def colmap_params(self) -> tuple:
+        return (self.f, self.cx, self.cy, self.k)
+
+    def _rays(self, x0):
+        return np.column_stack([x0, 1.0 + self.k * np.einsum("ij,ij->i", x0, x0)])
+
+    def _calibrated_from_ray(self, X):
+        # r0 / (1 + k r0²) = ρ / Z, the root continuous in k (also for Z <= 0):
+        # r0 = 2ρ / (Z + sqrt(Z² - 4 k ρ²)).
+        rho = np.hypot(X[:, 0], X[:, 1])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            r0 = 2.0 * rho / (X[:, 2] + np.sqrt(X[:, 2] ** 2 - 4.0 * self.k * rho**2))
+            scale = np.where(rho > 0, r0 / np.where(rho > 0, rho, 1.0), 1.0 / X[:, 2])
+        return X[:, :2] * scale[:, None]
+
+
+@dataclass(frozen=True)
+class EquidistantCamera(_RadialCamera):
+    """Equidistant fisheye ``r = f θ`` (Kannala–Brandt with no higher terms):
+    COLMAP ``OPENCV_FISHEYE`` with ``fx = fy = f`` and ``k1..k4 = 0``. Equal to
+    COLMAP's for θ < 90°; beyond, this model goes on (COLMAP's does not)."""
+
+    colmap_model = "OPENCV_FISHEYE"
+
+    @property
+    def colmap_params(self) -> tuple:
+        return (self.f, self.f, self.cx, self.cy, 0.0, 0.0, 0.0, 0.0)
+
+    def _rays(self, x0):
+        theta = np.hypot(x0[:, 0], x0[:, 1])
+        sinc = np.sinc(theta / np.pi)  # sin(θ)/θ, 1 at θ = 0
+        return np.column_stack([x0 * sinc[:, None], np.cos(theta)])
+
+    def _calibrated_from_ray(self, X):
+        rho = np.hypot(X[:, 0], X[:, 1])
+        theta = np.arctan2(rho, X[:, 2])
+        scale = np.where(rho > 0, theta / np.where(rho > 0, rho, 1.0), 1.0 / np.abs(X[:, 2]))
+        return X[:, :2] * scale[:, None]
+
+
+@dataclass(frozen=True)
+class PinholeCamera(_RadialCamera):
+    """COLMAP ``SIMPLE_PINHOLE`` (f, cx, cy)."""
+
+    colmap_model = "SIMPLE_PINHOLE"
+
+    @property
+    def colmap_params(self) -> tuple:
+        return (self.f, self.cx, self.cy)
+
+    def _rays(self, x0):
+        return np.column_stack([x0, np.ones(len(x0))])
+
+    def _calibrated_from_ray(self, X):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return X[:, :2] / X[:, 2:3]
+
+
+# ------------------------------------------------------------------- poses
+
+
+@dataclass(frozen=True)
+class Pose:
+    """``cam_from_world``: ``X_cam = R @ X_world + t``."""
+
+    R: np.ndarray
+    t: np.ndarray
+
+    @classmethod
+    def look_at(cls, eye, target, up=(0.0, 0.0, 1.0), roll_deg: float = 0.0) -> "Pose":
+        """Camera at ``eye`` with its optical axis (z) towards ``target`` and its
+        image "up" (-y) as close to ``up`` as possible, then rolled about z."""
+        eye = np.asarray(eye, dtype=float)
+        z = np.asarray(target, dtype=float) - eye
+        z /= np.linalg.norm(z)
+        x = np.cross(z, np.asarray(up, dtype=float))
+        x /= np.linalg.norm(x)
+        y = np.cross(z, x)
+        c, s = np.cos(np.radians(roll_deg)), np.sin(np.radians(roll_deg))
+        x, y = c * x + s * y, -s * x + c * y
+        R = np.vstack([x, y, z])
+        return cls(R=R, t=-R @ eye)
+
+    @property
+    def center(self) -> np.ndarray:
+        return -self.R.T @ self.t
+
+    def quaternion_wxyz(self) -> np.ndarray:
+        """Unit quaternion (w, x, y, z) of R with w >= 0 (COLMAP's order)."""
+        from scipy.spatial.transform import Rotation
+
+        x, y, z, w = Rotation.from_matrix(self.R).as_quat()
+        q = np.array([w, x, y, z])
+        return q if w >= 0 else -q
+
+
+# ---------------------------------------------------------------- textures
+
+
+@dataclass
+class Texture:
+    """A linear-RGB image (h, w, 3) in [0, 1] with its mip pyramid."""
+
+    image: np.ndarray
+    levels: list = field(init=False, repr=False)
+
+    def __post_init__(self):
+        img = np.ascontiguousarray(np.asarray(self.image, dtype=np.float32))
+        if img.ndim != 3 or img.shape[2] != 3:
+            raise ValueError(f"image must be (h, w, 3), got shape {img.shape}")
+        self.image = img
+        self.levels = [img]
+        while min(self.levels[-1].shape[:2]) >= 2:
+            a = self.levels[-1]
+            h, w = (a.shape[0] // 2) * 2, (a.shape[1] // 2) * 2
+            a = a[:h, :w]
+            self.levels.append(0.25 * (a[0::2, 0::2] + a[1::2, 0::2] + a[0::2, 1::2] + a[1::2, 1::2]))
+
+    @staticmethod
+    def _bilinear(img: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        h, w = img.shape[:2]
+        x = np.clip(a * w - 0.5, 0.0, w - 1.0)
+        y = np.clip(b * h - 0.5, 0.0, h - 1.0)
+        x0 = np.minimum(x.astype(np.int64), w - 2 if w > 1 else 0)
+        y0 = np.minimum(y.astype(np.int64), h - 2 if h > 1 else 0)
+        x1 = np.minimum(x0 + 1, w - 1)
+        y1 = np.minimum(y0 + 1, h - 1)
+        fx = (x - x0)[:, None].astype(np.float32)
+        fy = (y - y0)[:, None].astype(np.float32)
+        top = img[y0, x0] * (1 - fx) + img[y0, x1] * fx
+        bottom = img[y1, x0] * (1 - fx) + img[y1, x1] * fx
+        return top * (1 - fy) + bottom * fy
+
+    def sample(self, a, b, lod) -> np.ndarray:
+        """Colours (N, 3) at texture coordinates ``a, b`` in [0, 1] (a along
+        the width), trilinear between mip levels ``floor(lod)`` and
+        ``floor(lod) + 1`` (lod 0 = full resolution)."""
+        lod = np.clip(np.asarray(lod, dtype=float), 0.0, len(self.levels) - 1.0)
+        lo = np.floor(lod).astype(np.int64)
+        frac = (lod - lo).astype(np.float32)[:, None]
+        out = np.empty((len(a), 3), dtype=np.float32)
+        for level in np.unique(lo):
+            m = lo == level
+            c = self._bilinear(self.levels[level], a[m], b[m])
+            if level + 1 < len(self.levels):
+                c = c * (1 - frac[m]) + self._bilinear(self.levels[level + 1], a[m], b[m]) * frac[m]
+            out[m] = c
+        return out
+
+
+# ------------------------------------------------------------------ scenes
+
+
+@dataclass
+class Quad:
+    """The parallelogram ``origin + a·edge_u + b·edge_v``, ``a, b ∈ [0, 1]``,
+    textured so that ``a`` runs along the texture width and ``b`` down its
+    height (texture row 0 at ``b = 0``)."""
+
+    origin: np.ndarray
+    edge_u: np.ndarray
+    edge_v: np.ndarray
+    texture: Texture
+
+    def __post_init__(self):
+        self.origin = np.asarray(self.origin, dtype=float).reshape(3)
+        self.edge_u = np.asarray(self.edge_u, dtype=float).reshape(3)
+        self.edge_v = np.asarray(self.edge_v, dtype=float).reshape(3)
+        n = np.cross(self.edge_u, self.edge_v)
+        if np.linalg.norm(n) <= 1e-12:
+            raise ValueError("edge_u and edge_v must span a plane")
+        self.normal = n / np.linalg.norm(n)
+
+    def point(self, a: float, b: float) -> np.ndarray:
+        return self.origin + a * self.edge_u + b * self.edge_v
+
+    @property
+    def texel_size(self) -> float:
+        """World size of a full-resolution texel (the larger of the two axes)."""
+        h, w = self.texture.image.shape[:2]
+        return max(np.linalg.norm(self.edge_u) / w, np.linalg.norm(self.edge_v) / h)
+
+
+@dataclass(frozen=True)
+class PointLight:
+    position: tuple
+    power: tuple  # linear RGB; irradiance = power · cos / distance²
+
+
+@dataclass(frozen=True)
+class DirectionalLight:
+    direction: tuple  # direction the light travels (e.g. the sun's rays)
+    power: tuple
+
+
+@dataclass
+class Scene:
+    """``objects``: each a Quad or a list of Quads (e.g. a :func:`box`); the
+    quads of a list are tested only by the rays that enter their bounding box."""
+
+    objects: list
+    lights: list = field(default_factory=list)
+    ambient: tuple = (0.2, 0.2, 0.2)
+    sky: object = None  # callable(world rays (N, 3)) -> linear RGB (N, 3), or None for black
+    shadows: bool = True
+
+    @property
+    def quads(self) -> list:
+        return [q for obj in self.objects for q in (obj if isinstance(obj, list) else [obj])]
+
+
+def box(center, size, yaw_deg: float, textures) -> list:
+    """Six quads of a box of ``size`` centred at ``center``, rotated by
+    ``yaw_deg`` about the vertical (z); ``textures`` is one Texture or a list
+    of six (±x, ±y, top, bottom); side textures run downward from the top."""
+    c = np.asarray(center, dtype=float)
+    sx, sy, sz = (float(v) for v in size)
+    yaw = np.radians(yaw_deg)
+    ex = np.array([np.cos(yaw), np.sin(yaw), 0.0]) * sx
+    ey = np.array([-np.sin(yaw), np.cos(yaw), 0.0]) * sy
+    ez = np.array([0.0, 0.0, sz])
+    if isinstance(textures, Texture):
+        textures = [textures] * 6
+    o = c - 0.5 * (ex + ey + ez)
+    top = o + ez
+    faces = [  # oriented so that textures read unmirrored from outside
+        (top + ex, ey, -ez),
+        (top + ey, -ey, -ez),
+        (top + ex + ey, -ex, -ez),
+        (top, ex, -ez),
+        (top, ex, ey),
+        (o, ex, ey),
+    ]
+    return [Quad(origin, u, v, tex) for (origin, u, v), tex in zip(faces, textures)]
+
+
+# --------------------------------------------------------------- rendering
+
+
+class _QuadSet:
+    """Quads stacked for vectorised intersection: for a ray ``o + s d`` and
+    quad q, ``s = (p_q - o)·n_q / d·n_q`` and the quad coordinates
+    ``a = (o - p_q)·u'_q + s d·u'_q``, ``b`` likewise, with ``u', v'`` the
+    dual basis of the edges in the plane (so skew parallelograms work)."""
+
+    def __init__(self, quads, first_index):
+        self.first = first_index
+        self.size = len(quads)
+        P = np.array([q.origin for q in quads])
+        N = np.array([q.normal for q in quads])
+        U = np.array([q.edge_u for q in quads])
+        V = np.array([q.edge_v for q in quads])
+        Ud = np.cross(V, N)
+        Ud /= np.einsum("ij,ij->i", Ud, U)[:, None]
+        Vd = np.cross(N, U)
+        Vd /= np.einsum("ij,ij->i", Vd, V)[:, None]
+        self.M = np.hstack([N.T, Ud.T, Vd.T])  # 3 × 3Q
+        self.offsets = np.concatenate([np.einsum("ij,ij->i", P, X) for X in (N, Ud, Vd)])
+        corners = np.concatenate([P, P + U, P + V, P + U + V])
+        self.lo = corners.min(axis=0) - 1e-6
+        self.hi = corners.max(axis=0) + 1e-6
+
+    def enters(self, origins, dirs, limit):
+        """Rays whose segment ``[0, limit)`` meets the bounding box (slab test)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / dirs
+            t0 = (self.lo - origins) * inv
+            t1 = (self.hi - origins) * inv
+        near = np.nan_to_num(np.minimum(t0, t1), nan=-np.inf).max(axis=1)
+        far = np.nan_to_num(np.maximum(t0, t1), nan=np.inf).min(axis=1)
+        return (far >= np.maximum(near, 0.0)) & (near < limit)
+
+    def nearest(self, origins, dirs, eps):
+        """(index into this set, distance, a, b) of the nearest hit (inf if none)."""
+        Q = self.size
+        rel = (dirs @ self.M, origins @ self.M - self.offsets)
+        dn, du, dv = (rel[0][:, i * Q : (i + 1) * Q] for i in range(3))
+        on, ou, ov = (rel[1][:, i * Q : (i + 1) * Q] for i in range(3))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = -on / dn
+        a = ou + s * du
+        b = ov + s * dv
+        s = np.where((s > eps) & (a >= 0) & (a <= 1) & (b >= 0) & (b <= 1), s, np.inf)
+        idx = np.argmin(s, axis=1)
+        rows = np.arange(len(idx))
+        return idx, s[rows, idx], a[rows, idx], b[rows, idx]
+
+
+class _Geometry:
+    """All quads of a scene: single quads are tested by every ray, grouped
+    quads only by the rays that enter the group's bounding box."""
+
+    def __init__(self, scene: Scene):
+        self.quads = scene.quads
+        self.normals = np.array([q.normal for q in self.quads])
+        singles, self.groups, first = [], [], 0
+        for obj in scene.objects:
+            if isinstance(obj, list):
+                self.groups.append(_QuadSet(obj, first))
+                first += len(obj)
+            else:
+                singles.append((first, obj))
+                first += 1
+        self.single_index = np.array([i for i, _ in singles], dtype=np.int64)
+        self.singles = _QuadSet([q for _, q in singles], 0) if singles else None
+
+    def intersect(self, origins, dirs, max_dist=None, eps=1e-6):
+        """Nearest hit of each ray ``origins + s dirs`` with ``eps < s < max_dist``:
+        (quad index or -1, distance (inf if none), a, b)."""
+        n = len(dirs)
+        origins = np.broadcast_to(np.asarray(origins, dtype=float), (n, 3))
+        best = np.full(n, np.inf) if max_dist is None else np.asarray(max_dist, dtype=float).copy()
+        idx = np.full(n, -1, dtype=np.int64)
+        a = np.zeros(n)
+        b = np.zeros(n)
+
+        def update(rows, qset, to_global):
+            i, s, aa, bb = qset.nearest(origins[rows], dirs[rows], eps)
+            closer = s < best[rows]
+            r = rows[closer]
+            best[r], idx[r], a[r], b[r] = s[closer], to_global(i[closer]), aa[closer], bb[closer]
+
+        if self.singles is not None:
+            update(np.arange(n), self.singles, lambda i: self.single_index[i])
+        for g in self.groups:
+            rows = np.flatnonzero(g.enters(origins, dirs, best))
+            if len(rows):
+                update(rows, g, lambda i, g=g: i + g.first)
+        dist = np.where(idx >= 0, best, np.inf)
+        return idx, dist, a, b
+
+
+def _subpixel_offsets(ss: int) -> np.ndarray:
+    g = (np.arange(ss) + 0.5) / ss - 0.5
+    gx, gy = np.meshgrid(g, g)
+    return np.column_stack([gx.ravel(), gy.ravel()])
+
+
+def pixel_angular_size(camera, x_px) -> np.ndarray:
+    """Largest angle (radians) between the ray of each pixel and the rays one
+    pixel to the right and one pixel down: the ray footprint of a pixel."""
+    x = np.asarray(x_px, dtype=float)
+    r = camera.unproject(x)
+    rx = camera.unproject(x + (1.0, 0.0))
+    ry = camera.unproject(x + (0.0, 1.0))
+    cx = np.clip(np.einsum("ij,ij->i", r, rx), -1, 1)
+    cy = np.clip(np.einsum("ij,ij->i", r, ry), -1, 1)
+    return np.arccos(np.minimum(cx, cy))
+
+
+def _shade(scene, geom, points, normals, view_dirs):
+    """Lambertian irradiance (N, 3) at hit points, and a bit mask (N,) of the
+    lights each point sees (to find shadow edges)."""
+    n = np.where((np.einsum("ij,ij->i", normals, view_dirs) > 0)[:, None], -normals, normals)
+    E = np.tile(np.asarray(scene.ambient, dtype=float), (len(points), 1))
+    seen = np.zeros(len(points), dtype=np.int64)
+    for bit, light in enumerate(scene.lights):
+        if isinstance(light, PointLight):
+            to_light = np.asarray(light.position, dtype=float) - points
+            dist = np.linalg.norm(to_light, axis=1)
+            ldir = to_light / dist[:, None]
+            falloff = 1.0 / dist**2
+        else:
+            ldir = -np.asarray(light.direction, dtype=float)
+            ldir = np.tile(ldir / np.linalg.norm(ldir), (len(points), 1))
+            dist = np.full(len(points), 1e6)
+            falloff = np.ones(len(points))
+        cos = np.einsum("ij,ij->i", n, ldir)
+        lit = cos > 0
+        if scene.shadows and lit.any():
+            i = np.flatnonzero(lit)
+            blocker, _, _, _ = geom.intersect(points[i] + 1e-4 * n[i], ldir[i], max_dist=dist[i])
+            lit[i[blocker >= 0]] = False
+        E += np.where(lit, cos * falloff, 0.0)[:, None] * np.asarray(light.power, dtype=float)
+        seen |= lit.astype(np.int64) << bit
+    return E, seen
+
+
+def _trace(scene, geom, origin, dirs, footprint):
+    """Radiance (N, 3) along world rays from ``origin`` and a signature (N,)
+    (quad index and lights seen) that changes across geometric and shadow edges."""
+    idx, dist, a, b = geom.intersect(origin, dirs)
+    colour = np.zeros((len(dirs), 3))
+    signature = idx.copy()
+    miss = idx < 0
+    if scene.sky is not None and miss.any():
+        colour[miss] = scene.sky(dirs[miss])
+    hit = np.flatnonzero(~miss)
+    if len(hit) == 0:
+        return colour, signature
+    q_hit, a_hit, b_hit, d_hit = idx[hit], a[hit], b[hit], dirs[hit]
+    normals = geom.normals[q_hit]
+    cos_incidence = np.abs(np.einsum("ij,ij->i", normals, d_hit))
+    # Isotropic footprint between the along-ray and the grazing extent.
+    world_footprint = dist[hit] * footprint[hit] / np.sqrt(np.maximum(cos_incidence, 1e-3))
+    albedo = np.empty((len(hit), 3))
+    order = np.argsort(q_hit, kind="stable")
+    bounds = np.flatnonzero(np.diff(q_hit[order])) + 1
+    for m in np.split(order, bounds):
+        quad = geom.quads[q_hit[m[0]]]
+        lod = np.log2(np.maximum(world_footprint[m] / quad.texel_size, 1e-12))
+        albedo[m] = quad.texture.sample(a_hit[m], b_hit[m], lod)
+    irradiance, seen = _shade(scene, geom, origin + dist[hit, None] * d_hit, normals, d_hit)
+    colour[hit] = albedo * irradiance
+    signature[hit] = q_hit * (1 << len(scene.lights)) + seen
+    return colour, signature
+
+
+def _edge_pixels(signature: np.ndarray) -> np.ndarray:
+    """Pixels whose signature differs from one of their 8 neighbours."""
+    s = np.pad(signature, 1, mode="edge")
+    H, W = signature.shape
+    edge = np.zeros((H, W), dtype=bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if dy or dx:
+                edge |= s[1 + dy : 1 + dy + H, 1 + dx : 1 + dx + W] != signature
+    return edge
+
+
+def render(scene: Scene, camera, pose: Pose, ss: int = 3, adaptive: bool = True,
+           chunk_rays: int = 60_000) -> np.ndarray:
+    """Linear radiance image (H, W, 3) float32.
+
+    One ray through each pixel centre, textures filtered over the pixel's
+    footprint (mip maps); then every pixel (``adaptive=False``), or only those
+    on a geometric or shadow edge (their hit quad or lit lights differ from a
+    neighbour's), is re-rendered as the mean of ``ss × ss`` rays on a regular
+    grid inside the pixel, with textures filtered over the sub-pixel footprint."""
+    if ss < 1:
+        raise ValueError(f"ss must be >= 1, got {ss}")
+    geom = _Geometry(scene)
+    W, H = camera.width, camera.height
+    centers = pixel_centers(W, H)
+    footprint = pixel_angular_size(camera, centers)
+    origin = pose.center
+    out = np.zeros((H * W, 3))
+    signature = np.zeros(H * W, dtype=np.int64)
+    for start in range(0, len(centers), chunk_rays):
+        sl = slice(start, start + chunk_rays)
+        out[sl], signature[sl] = _trace(scene, geom, origin, camera.unproject(centers[sl]) @ pose.R, footprint[sl])
+    if ss > 1:
+        offsets = _subpixel_offsets(ss)
+        edges = np.flatnonzero(_edge_pixels(signature.reshape(H, W))) if adaptive else np.arange(H * W)
+        per_chunk = max(1, chunk_rays // len(offsets))
+        for start in range(0, len(edges), per_chunk):
+            pix = edges[start : start + per_chunk]
+            samples = (centers[pix, None, :] + offsets[None]).reshape(-1, 2)
+            colour, _ = _trace(scene, geom, origin, camera.unproject(samples) @ pose.R,
+                               np.repeat(footprint[pix] / ss, len(offsets)))
+            out[pix] = colour.reshape(len(pix), len(offsets), 3).mean(axis=1)
+    return out.reshape(H, W, 3).astype(np.float32)
+
+
+def photo(radiance, exposure: float = 1.0, vignetting: float = 0.0, noise_std: float = 0.0, rng=None) -> np.ndarray:
+    """8-bit RGB from linear radiance: ``exposure`` scale, radial vignetting
+    ``1 - vignetting·(r / r_corner)⁴``, gamma 1/2.2 with a soft shoulder,
+    Gaussian sensor noise of ``noise_std`` grey levels."""
+    img = np.asarray(radiance, dtype=np.float64) * exposure
+    H, W = img.shape[:2]
+    if vignetting:
+        y, x = np.mgrid[0:H, 0:W] + 0.5
+        r2 = ((x - W / 2) ** 2 + (y - H / 2) ** 2) / ((W / 2) ** 2 + (H / 2) ** 2)
+        img *= (1.0 - vignetting * r2**2)[:, :, None]
+    img = 1.25 * img / (1.0 + 0.25 * img)  # soft highlight roll-off, 1 stays 1
+    img = 255.0 * np.power(np.clip(img, 0.0, 1.0), 1.0 / 2.2)
+    if noise_std:
+        rng = np.random.default_rng(rng)
+        img += rng.normal(0.0, noise_std, img.shape)
+    return np.clip(np.rint(img), 0, 255).astype(np.uint8)

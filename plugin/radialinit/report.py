@@ -1,0 +1,383 @@
+"""Metrics of a reconstruction, its errors against ground truth, and the
+self-contained comparison report (``report.html`` with embedded PNG plots,
+``report.json``).
+
+Ground-truth errors:
+
+* poses — the estimated model is aligned to the true one by a similarity
+  (rotation from the camera orientations, scale and shift from the camera
+  centres, :func:`similarity_from_poses`); then the rotation error of each
+  registered image (angle of ``R_est R_trueᵀ``) and its camera-centre error
+  (in ground-truth units and relative to the spread of the true centres);
+* calibration — the angle between the true and the estimated viewing ray of
+  each pixel on a grid inside the image circle (radius ``min(w, h) / 2``
+  around the image centre), averaged over the registered images' cameras.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pycolmap
+
+__all__ = [
+    "reconstruction_stats",
+    "camera_dict",
+    "similarity_from_poses",
+    "pose_errors",
+    "ray_angle_errors_deg",
+    "calibration_errors",
+    "ground_truth_errors",
+    "write_report",
+]
+
+
+def reconstruction_stats(rec) -> dict:
+    """Registered images, 3-D points, mean reprojection error, mean track length."""
+    rec.update_point_3d_errors()
+    return {
+        "num_registered_images": int(rec.num_reg_images()),
+        "num_points3D": int(rec.num_points3D()),
+        "num_observations": int(rec.compute_num_observations()),
+        "mean_reprojection_error_px": float(rec.compute_mean_reprojection_error()),
+        "mean_track_length": float(rec.compute_mean_track_length()),
+    }
+
+
+def camera_dict(cam) -> dict:
+    return {
+        "camera_id": int(cam.camera_id),
+        "model": cam.model.name,
+        "width": int(cam.width),
+        "height": int(cam.height),
+        "params": [float(p) for p in cam.params],
+        "has_prior_focal_length": bool(cam.has_prior_focal_length),
+    }
+
+
+# ----------------------------------------------------------------- poses
+
+
+def similarity_from_poses(R_est, c_est, R_true, c_true):
+    """``(s, R, t)`` with ``X_true ≈ s R X_est + t``: R is the chordal mean
+    of the per-image ``R_trueᵀ R_est`` (robust to near-collinear camera paths,
+    where centres alone leave a rotation free); s and t then minimise
+    ``Σ |s R c_est + t − c_true|²``."""
+    R_est, R_true = np.asarray(R_est, dtype=float), np.asarray(R_true, dtype=float)
+    c_est, c_true = np.asarray(c_est, dtype=float), np.asarray(c_true, dtype=float)
+    if len(c_est) < 2 or c_est.shape != c_true.shape or R_est.shape != R_true.shape or R_est.shape[0] != len(c_est):
+        raise ValueError("need matching rotations (N, 3, 3) and centres (N, 3) for N >= 2 images")
+    U, _, Vt = np.linalg.svd(np.einsum("nji,njk->ik", R_true, R_est))
+    R = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
+    a = (c_est - c_est.mean(0)) @ R.T
+    b = c_true - c_true.mean(0)
+    s = float(np.sum(a * b) / np.sum(a * a)) if np.sum(a * a) > 0 else 1.0
+    return s, R, c_true.mean(0) - s * R @ c_est.mean(0)
+
+
+def _rotation_angle_deg(R) -> float:
+    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
+
+
+def _poses_by_name(rec) -> dict:
+    out = {}
+    for image_id in rec.reg_image_ids():
+        im = rec.image(image_id)
+        out[im.name] = (im.cam_from_world().rotation.matrix(), im.projection_center(), im.camera_id)
+    return out
+
+
+def pose_errors(rec, gt) -> dict:
+    """Rotation and camera-centre errors of ``rec``'s registered images after
+    a similarity alignment of their centres to ``gt``'s (images matched by name)."""
+    est, true = _poses_by_name(rec), _poses_by_name(gt)
+    names = sorted(set(est) & set(true))
+    if len(names) < 3:
+        return {"num_compared": len(names)}
+    s, R, t = similarity_from_poses(
+        [est[n][0] for n in names], [est[n][1] for n in names], [true[n][0] for n in names], [true[n][1] for n in names]
+    )
+    c_true = np.array([true[n][1] for n in names])
+    spread = float(np.sqrt(np.mean(np.sum((c_true - c_true.mean(0)) ** 2, axis=1)))) or 1.0
+    rot, cen = [], []
+    for n in names:
+        # X_true = s R X_est + t, so the aligned cam_from_world rotation is R_est Rᵀ.
+        rot.append(_rotation_angle_deg(est[n][0] @ R.T @ true[n][0].T))
+        cen.append(float(np.linalg.norm(s * R @ est[n][1] + t - true[n][1])))
+    rot, cen = np.array(rot), np.array(cen)
+    return {
+        "num_compared": len(names),
+        "rotation_error_deg_median": float(np.median(rot)),
+        "rotation_error_deg_mean": float(np.mean(rot)),
+        "rotation_error_deg_max": float(np.max(rot)),
+        "centre_error_median": float(np.median(cen)),
+        "centre_error_rel_median": float(np.median(cen) / spread),
+        "centre_error_rel_max": float(np.max(cen) / spread),
+        "aligned_centres": {n: (s * R @ est[n][1] + t).tolist() for n in names},
+        "true_centres": {n: true[n][1].tolist() for n in names},
+    }
+
+
+# ----------------------------------------------------------- calibration
+
+
+def image_circle_grid(width: int, height: int, step_px: float = 8.0, principal_point=None) -> np.ndarray:
+    """Pixel grid inside the circle of radius ``min(w, h) / 2`` around the
+    principal point (default the image centre)."""
+    cx, cy = principal_point if principal_point is not None else (width / 2.0, height / 2.0)
+    xs, ys = np.meshgrid(np.arange(step_px / 2, width, step_px), np.arange(step_px / 2, height, step_px))
+    p = np.column_stack([xs.ravel(), ys.ravel()])
+    return p[np.hypot(p[:, 0] - cx, p[:, 1] - cy) <= min(width, height) / 2.0]
+
+
+def ray_angle_errors_deg(camera_est, camera_true, pixels) -> np.ndarray:
+    """Angle between the estimated and true viewing rays of each pixel.
+    A pixel the estimated model cannot unproject counts as 90°."""
+    a = np.asarray(camera_est.cam_ray_from_img(pixels), dtype=float)
+    b = np.asarray(camera_true.cam_ray_from_img(pixels), dtype=float)
+    na, nb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("ij,ij->i", a, b) / (na * nb)
+        ang = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return np.where(np.isfinite(ang), ang, 90.0)
+
+
+def calibration_errors(rec, gt, step_px: float = 8.0) -> dict:
+    """Ray-angle calibration error inside the image circle over the registered
+    images (each image's estimated camera against its true camera)."""
+    true = {im.name: im.camera_id for im in gt.images.values()}
+    per_camera = {}
+    for image_id in rec.reg_image_ids():
+        im = rec.image(image_id)
+        if im.name not in true:
+            continue
+        key = (im.camera_id, true[im.name])
+        if key not in per_camera:
+            cam_e, cam_t = rec.camera(key[0]), gt.camera(key[1])
+            per_camera[key] = ray_angle_errors_deg(cam_e, cam_t, image_circle_grid(cam_t.width, cam_t.height, step_px))
+    if not per_camera:
+        return {}
+    errs = np.concatenate(list(per_camera.values()))
+    return {
+        "ray_angle_error_deg_mean": float(np.mean(errs)),
+        "ray_angle_error_deg_median": float(np.median(errs)),
+        "ray_angle_error_deg_max": float(np.max(errs)),
+    }
+
+
+def ground_truth_errors(rec, gt_dir_or_rec, step_px: float = 8.0) -> dict:
+    """Pose and calibration errors of ``rec`` against a COLMAP model
+    (a folder with cameras/images/points3D, text or binary, or a Reconstruction)."""
+    gt = gt_dir_or_rec if isinstance(gt_dir_or_rec, pycolmap.Reconstruction) else pycolmap.Reconstruction(str(gt_dir_or_rec))
+    out = pose_errors(rec, gt)
+    out.update(calibration_errors(rec, gt, step_px))
+    out["num_images_ground_truth"] = int(gt.num_images())
+    out["registered_fraction"] = float(rec.num_reg_images()) / max(int(gt.num_images()), 1)
+    return out
+
+
+# ---------------------------------------------------------------- plots
+
+
+def _png(fig) -> str:
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def _figure(width=6.0, height=3.5, ncols: int = 1):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(1, ncols, figsize=(width, height))
+
+
+def undistorted_preview(image, camera, fov_deg: float = 100.0) -> np.ndarray:
+    """``image`` resampled (cv2.remap) into a pinhole view of horizontal field
+    of view ``fov_deg`` through ``camera``'s model: straight lines should look
+    straight when the model is right."""
+    import cv2
+
+    h, w = image.shape[:2]
+    fp = (w / 2.0) / np.tan(np.radians(fov_deg) / 2.0)
+    xs, ys = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    rays = np.column_stack([(xs.ravel() - w / 2.0) / fp, (ys.ravel() - h / 2.0) / fp, np.ones(xs.size)])
+    src = np.asarray(camera.img_from_cam(rays), dtype=float)
+    src = np.where(np.isfinite(src), src, -1.0)
+    # COLMAP pixel centres sit at i + 0.5; cv2.remap's at i.
+    mx = (src[:, 0] - 0.5).reshape(h, w).astype(np.float32)
+    my = (src[:, 1] - 0.5).reshape(h, w).astype(np.float32)
+    return cv2.remap(image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+
+
+def _preview_plot(image_path, cameras: dict) -> str:
+    import cv2
+
+    img = cv2.imread(str(image_path), cv2.IMREAD_COLOR)
+    if img is None:
+        return ""
+    views = [("input", img[:, :, ::-1])] + [
+        (name, undistorted_preview(img, cam)[:, :, ::-1]) for name, cam in cameras.items()
+    ]
+    fig, axes = _figure(4.0 * len(views), 3.4, ncols=len(views))
+    for ax, (name, v) in zip(np.atleast_1d(axes), views):
+        ax.imshow(v)
+        ax.set_title(name if name == "input" else f"{name}: undistorted (100° pinhole)", fontsize=9)
+        ax.axis("off")
+    return _png(fig)
+
+
+def _density_plot(density: dict) -> str:
+    fig, ax = _figure()
+    lam = np.asarray(density["lambda"])
+    dens = np.asarray(density["density"]).reshape(len(lam), -1)
+    for j in range(dens.shape[1]):
+        ax.plot(lam, dens[:, j], lw=1.5, label=f"image {j + 1}" if dens.shape[1] > 1 else None)
+    if dens.shape[1] > 1:
+        ax.legend(fontsize=8)
+    for root in sorted(set(density.get("peaks", []))):
+        ax.axvline(root, color="tab:red", ls="--", lw=1)
+    ax.set_xlabel("λ (normalized units)")
+    ax.set_ylabel("kernel-voting density")
+    ax.set_title("Kernel voting for λ on the initial pair")
+    return _png(fig)
+
+
+def _centres_plot(errors: dict) -> str:
+    fig, ax = _figure(5.5, 4.5)
+    any_points = False
+    true_done = False
+    for k, (name, e) in enumerate(errors.items()):
+        if "aligned_centres" not in e:
+            continue
+        names = sorted(e["aligned_centres"])
+        if not true_done:
+            t = np.array([e["true_centres"][n] for n in names])
+            ax.plot(t[:, 0], t[:, 2], "k-o", ms=4, lw=1, label="ground truth")
+            true_done = True
+        a = np.array([e["aligned_centres"][n] for n in names])
+        ax.plot(a[:, 0], a[:, 2], "x--", ms=6, lw=1, label=name, color=f"C{k}")
+        any_points = True
+    if not any_points:
+        return ""
+    ax.set_xlabel("x")
+    ax.set_ylabel("z")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8)
+    ax.set_title("Camera centres (aligned to ground truth), top view")
+    return _png(fig)
+
+
+# --------------------------------------------------------------- report
+
+_ROWS = [
+    ("num_registered_images", "registered images", "{:d}"),
+    ("num_points3D", "3-D points", "{:d}"),
+    ("mean_reprojection_error_px", "mean reprojection error (px)", "{:.3f}"),
+    ("mean_track_length", "mean track length", "{:.2f}"),
+    ("runtime_s", "time (s)", "{:.1f}"),
+    ("rotation_error_deg_median", "rotation error, median (°)", "{:.3f}"),
+    ("centre_error_rel_median", "camera-centre error, median (rel.)", "{:.4f}"),
+    ("ray_angle_error_deg_mean", "ray-angle calibration error, mean in image circle (°)", "{:.3f}"),
+    ("ray_angle_error_deg_max", "ray-angle calibration error, max in image circle (°)", "{:.3f}"),
+]
+
+
+def _cell(value, fmt: str) -> str:
+    if value is None:
+        return "–"
+    try:
+        return fmt.format(value)
+    except (ValueError, TypeError):
+        return html.escape(str(value))
+
+
+def write_report(out_dir, image_dir, methods: dict, ground_truth=None) -> dict:
+    """``report.json`` and a self-contained ``report.html`` in ``out_dir``.
+
+    ``methods`` maps a method name to ``(models, summary, density)``: its
+    reconstructions (largest first), its ``summary.json`` content and the
+    kernel-voting density of its initial pair (or None)."""
+    out_dir = Path(out_dir)
+    gt = None
+    if ground_truth is not None:
+        gt = ground_truth if isinstance(ground_truth, pycolmap.Reconstruction) else pycolmap.Reconstruction(str(ground_truth))
+    rows, errors = {}, {}
+    for name, (models, summary, _) in methods.items():
+        row = {k: v for k, v in summary.items() if k not in ("models", "init")}
+        row["init"] = {k: v for k, v in summary["init"].items() if k not in ("candidates",)}
+        if gt is not None and models:
+            errors[name] = ground_truth_errors(models[0], gt)
+            row.update({k: v for k, v in errors[name].items() if not k.endswith("centres")})
+        rows[name] = row
+    report = {"image_dir": str(image_dir), "ground_truth": str(ground_truth) if ground_truth else None, "methods": rows}
+    (out_dir / "report.json").write_text(json.dumps(report, indent=2))
+
+    plots = []
+    density = next((d for _, (_, _, d) in methods.items() if d), None)
+    if density:
+        plots.append(("Kernel-voting density", _density_plot(density)))
+    previews = {}
+    for name, (models, _, _) in methods.items():
+        if models:
+            image = models[0].image(min(models[0].reg_image_ids()))
+            previews.setdefault("image", Path(image_dir) / image.name)
+            previews[name] = models[0].camera(image.camera_id)
+    if previews:
+        plots.append(("Undistorted preview", _preview_plot(previews.pop("image"), previews)))
+    if errors:
+        plots.append(("Camera centres", _centres_plot(errors)))
+    (out_dir / "report.html").write_text(_html(report, plots))
+    return report
+
+
+def _html(report: dict, plots) -> str:
+    names = list(report["methods"])
+    head = "".join(f"<th>{html.escape(n)}</th>" for n in names)
+    body = []
+    for key, label, fmt in _ROWS:
+        if not any(key in report["methods"][n] for n in names):
+            continue
+        cells = "".join(f"<td>{_cell(report['methods'][n].get(key), fmt)}</td>" for n in names)
+        body.append(f"<tr><th>{html.escape(label)}</th>{cells}</tr>")
+    cams = "".join(
+        f"<td>{'<br>'.join(html.escape(c['model'] + ' ' + ', '.join(f'{p:.5g}' for p in c['params'])) for c in report['methods'][n].get('cameras', []))}</td>"
+        for n in names
+    )
+    body.append(f"<tr><th>cameras (model, params)</th>{cams}</tr>")
+    inits = "".join(f"<td><code>{html.escape(_init_text(report['methods'][n]['init']))}</code></td>" for n in names)
+    body.append(f"<tr><th>initialisation</th>{inits}</tr>")
+    figs = "".join(
+        f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}' src='data:image/png;base64,{b}'>" for t, b in plots if b
+    )
+    return (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>radialinit comparison</title>"
+        "<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse}"
+        "td,th{border:1px solid #ccc;padding:4px 8px;text-align:left;vertical-align:top}img{max-width:100%}"
+        "</style></head><body><h1>radialinit: our initialisation vs COLMAP</h1>"
+        f"<p>Images: <code>{html.escape(report['image_dir'])}</code>; ground truth: "
+        f"<code>{html.escape(str(report['ground_truth']))}</code></p>"
+        f"<table><tr><th></th>{head}</tr>{''.join(body)}</table>{figs}</body></html>"
+    )
+
+
+def _init_text(init: dict) -> str:
+    if init.get("fallback"):
+        return f"fallback to COLMAP's initialisation: {init['fallback']}"
+    if "pair" not in init:
+        return f"{init.get('method')}: COLMAP chooses the pair and pose"
+    return (
+        f"pair {init['pair'][0]} / {init['pair'][1]}, {init['model']} ({init['method']}), "
+        f"lambda_n {init['lambda1_n']:.4f}/{init['lambda2_n']:.4f}, f {init['focal1']:.1f} px ({init['focal_source']}), "
+        f"{init['num_inliers']}/{init['num_matches']} inliers"
+    )

@@ -1,0 +1,317 @@
+"""Robust two-view estimation with radial distortion (seed paper §6).
+
+:func:`estimate_two_view` takes pixel correspondences (COLMAP convention,
+CONVENTIONS.md), normalizes them, and runs in C++ either LO-RANSAC over a
+solver of the table (``method="ransac"``) or kernel voting for λ followed by a
+fixed-λ LO-RANSAC (``method="kernel_voting"``). Hypotheses are scored by the
+first-order distance in distorted pixels to the epipolar curves (MSAC), and the
+winner is refined on its inliers (Levenberg–Marquardt on the F / E manifold
+with the λ's, Cauchy loss).
+
+Units: ``lambda1``/``lambda2`` are always normalized (``x_n = (x_px - c)/s``);
+``F`` acts on normalized points lifted with them, ``E`` on calibrated points
+lifted with ``lambda_c = lambda_n (f/s)²``.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from radialinit import _core
+from radialinit._validate import as_point_pair, check_positive
+from radialinit.division import Normalization, lambda_n_to_k, lambda_n_to_px
+from radialinit.solvers import SOLVERS
+
+__all__ = ["TwoViewResult", "estimate_two_view", "focal_from_F", "essential_from_F", "MODELS"]
+
+# model -> (preferred default solvers, essential, single_lambda)
+MODELS = {
+    "f_l1l2": (("f_l1l2_9pt", "f_l1l2_12pt"), False, False),
+    "f_l": (("f_l_8pt", "f_l_9pt"), False, True),
+    "e_l": (("e_l_6pt",), True, True),
+}
+METHODS = ("ransac", "kernel_voting")
+
+
+@dataclass
+class TwoViewResult:
+    """Outcome of :func:`estimate_two_view`. ``success=False`` means no model
+    with enough inliers was found; the other fields are then not meaningful."""
+
+    success: bool
+    model: str
+    solver: str
+    method: str
+    lambda1: float
+    lambda2: float
+    F: np.ndarray | None
+    E: np.ndarray | None
+    R: np.ndarray | None
+    t: np.ndarray | None
+    inlier_mask: np.ndarray
+    num_inliers: int
+    num_iterations: int
+    runtime_s: float
+    normalization1: Normalization
+    normalization2: Normalization
+    threshold_px: float
+    focal1: float | None = None
+    focal2: float | None = None
+    vote_lambda1: float | None = None
+    vote_lambda2: float | None = None
+    vote_grid: np.ndarray | None = field(default=None, repr=False)
+    vote_density: np.ndarray | None = field(default=None, repr=False)
+    vote_roots: np.ndarray | None = field(default=None, repr=False)
+    num_models: int = 0
+    num_local_opt: int = 0
+
+    def lambda_px(self, image: int = 1) -> float:
+        """λ of `image` (1 or 2) in pixel units relative to the principal point."""
+        lam, norm = self._side(image)
+        return lambda_n_to_px(lam, norm.scale)
+
+    def colmap_k(self, focal: float, image: int = 1) -> float:
+        """COLMAP ``SIMPLE_DIVISION``/``DIVISION`` parameter ``k`` of `image` for a focal in pixels."""
+        lam, norm = self._side(image)
+        return lambda_n_to_k(lam, focal, norm.scale)
+
+    def distances(self, x1_px, x2_px) -> np.ndarray:
+        """First-order distance (distorted pixels) of each correspondence to the model."""
+        a, b = as_point_pair(x1_px, x2_px, names=("x1_px", "x2_px"))
+        if self.F is None:
+            raise ValueError("no model: the estimation did not succeed")
+        s1, s2 = self.normalization1.scale, self.normalization2.scale
+        return _core.epipolar_distances(self.F, self.lambda1, self.lambda2,
+                                        self.normalization1.normalize(a), self.normalization2.normalize(b), s1, s2)
+
+    def _side(self, image: int):
+        if image == 1:
+            return self.lambda1, self.normalization1
+        if image == 2:
+            return self.lambda2, self.normalization2
+        raise ValueError(f"image must be 1 or 2, got {image!r}")
+
+
+def _check_size(size, name: str) -> tuple[float, float]:
+    try:
+        w, h = size
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a (width, height) pair, got {size!r}") from None
+    return check_positive(w, f"{name}[0] (width)"), check_positive(h, f"{name}[1] (height)")
+
+
+def _check_int(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _check_range(r, name: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in r)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a (low, high) pair, got {r!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise ValueError(f"{name} must be a finite interval with low < high, got {r!r}")
+    return lo, hi
+
+
+def _pick_solver(model: str, solver) -> str:
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
+    defaults, essential, single = MODELS[model]
+    if solver is None:
+        for name in defaults:
+            if name in SOLVERS:
+                return name
+        raise ValueError(f"solver: none of the solvers of model {model!r} ({', '.join(defaults)}) is built")
+    if solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}")
+    spec = SOLVERS[solver]
+    if spec.essential != essential or spec.single_lambda != single:
+        raise ValueError(f"solver {solver!r} does not solve model {model!r}")
+    return solver
+
+
+def _kn(focal: float, norm: Normalization) -> np.ndarray:
+    """Normalized-from-calibrated scaling: ``x_n = diag(f/s, f/s, 1) x_c``."""
+    return np.diag([focal / norm.scale, focal / norm.scale, 1.0])
+
+
+def _canonical(M: np.ndarray) -> np.ndarray:
+    M = M / np.linalg.norm(M)
+    return M if M.flat[np.argmax(np.abs(M))] > 0 else -M
+
+
+def essential_from_F(F, focal1: float, focal2: float, normalization1: Normalization,
+                     normalization2: Normalization) -> np.ndarray:
+    """E on calibrated coordinates from F on normalized ones (``E = K2ᵀ F K1``),
+    projected on the essential manifold (singular values 1, 1, 0)."""
+    F = np.asarray(F, dtype=float)
+    if F.shape != (3, 3) or not np.all(np.isfinite(F)):
+        raise ValueError("F must be a finite 3x3 array")
+    f1 = check_positive(focal1, "focal1")
+    f2 = check_positive(focal2, "focal2")
+    U, _, Vt = np.linalg.svd(_kn(f2, normalization2).T @ F @ _kn(f1, normalization1))
+    return _canonical(U @ np.diag([1.0, 1.0, 0.0]) @ Vt)
+
+
+def _singular_value_gap(F, f, n1, n2) -> float:
+    s = np.linalg.svd(_kn(f, n2).T @ F @ _kn(f, n1), compute_uv=False)
+    return (s[0] - s[1]) / s[0]
+
+
+def focal_from_F(F, normalization1: Normalization, normalization2: Normalization | None = None,
+                 *, search_range=(0.1, 20.0)) -> float:
+    """The focal length (pixels) shared by both cameras, from F on normalized
+    coordinates with the principal point at the normalization centre.
+
+    E = K ᵀ F K has two equal singular values for the right focal (Mendonça and
+    Cipolla's criterion); the gap ``(σ1 - σ2)/σ1`` is minimised over
+    ``f ∈ search_range · s`` (log-spaced grid, then bounded Brent). Ill-posed when
+    the optical axes meet (e.g. cameras fixating one point) or the motion is a
+    pure translation along the axis: the gap is then flat along f.
+    """
+    from scipy.optimize import minimize_scalar
+
+    F = np.asarray(F, dtype=float)
+    if F.shape != (3, 3) or not np.all(np.isfinite(F)):
+        raise ValueError("F must be a finite 3x3 array")
+    n1 = normalization1
+    n2 = n1 if normalization2 is None else normalization2
+    lo, hi = _check_range(search_range, "search_range")
+    if lo <= 0:
+        raise ValueError(f"search_range must be positive, got {search_range!r}")
+    s = n1.scale
+    grid = np.geomspace(lo * s, hi * s, 400)
+    gaps = np.array([_singular_value_gap(F, f, n1, n2) for f in grid])
+    k = int(np.argmin(gaps))
+    a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    res = minimize_scalar(lambda lf: _singular_value_gap(F, np.exp(lf), n1, n2),
+                          bounds=(np.log(a), np.log(b)), method="bounded", options={"xatol": 1e-10})
+    return float(np.exp(res.x))
+
+
+def estimate_two_view(
+    x1_px,
+    x2_px,
+    image_size1,
+    image_size2=None,
+    *,
+    model: str = "f_l1l2",
+    solver: str | None = None,
+    focal1: float | None = None,
+    focal2: float | None = None,
+    principal_point1=None,
+    principal_point2=None,
+    threshold_px: float = 1.0,
+    method: str = "ransac",
+    max_iterations: int = 10000,
+    min_iterations: int = 100,
+    success_probability: float = 0.9999,
+    lambda_range=(-1.0, 1.0),
+    scoring: str = "msac",
+    adaptive: bool = True,
+    local_optimization: bool = True,
+    refine: bool = True,
+    voting_samples: int = 100,
+    voting_bandwidth: float = 0.02,
+    voting_grid_step: float = 0.0025,
+    min_inliers: int | None = None,
+    seed: int = 0,
+) -> TwoViewResult:
+    """Robust F + λ1 + λ2 (``f_l1l2``), F + λ (``f_l``) or E + λ (``e_l``) from
+    pixel correspondences ``x1_px[i] ↔ x2_px[i]``.
+
+    ``image_size*`` is ``(width, height)``; the principal points default to the
+    image centres. ``e_l`` needs ``focal1`` (``focal2`` defaults to it); with a
+    focal, the ``f_*`` models also return E and the pose. ``lambda_range`` is the
+    feasible interval of normalized λ. ``scoring="ransac"`` counts inliers
+    instead of MSAC. Kernel voting draws ``voting_samples`` minimal samples and
+    votes their feasible roots with a Gaussian kernel of width
+    ``voting_bandwidth`` on a grid of step ``voting_grid_step``. The same seed
+    gives the same result. ``success`` needs ``min_inliers`` inliers (default
+    twice the solver's sample size, at least 15).
+    """
+    solver = _pick_solver(model, solver)
+    spec = SOLVERS[solver]
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    if scoring not in ("msac", "ransac"):
+        raise ValueError(f"scoring must be 'msac' or 'ransac', got {scoring!r}")
+    x1, x2 = as_point_pair(x1_px, x2_px, min_count=max(spec.num_points, 8), names=("x1_px", "x2_px"))
+    w1, h1 = _check_size(image_size1, "image_size1")
+    w2, h2 = _check_size(image_size1 if image_size2 is None else image_size2, "image_size2")
+    if focal1 is not None:
+        focal1 = check_positive(focal1, "focal1")
+    if focal2 is not None:
+        focal2 = check_positive(focal2, "focal2")
+    elif focal1 is not None:
+        focal2 = focal1
+    if spec.essential and focal1 is None:
+        raise ValueError(f"focal1 is required for model {model!r}")
+    if focal1 is None and focal2 is not None:
+        raise ValueError("focal2 given without focal1")
+    threshold_px = check_positive(threshold_px, "threshold_px")
+    max_iterations = _check_int(max_iterations, "max_iterations", 1)
+    min_iterations = _check_int(min_iterations, "min_iterations", 0)
+    success_probability = float(success_probability)
+    if not 0.0 < success_probability < 1.0:
+        raise ValueError(f"success_probability must be in (0, 1), got {success_probability!r}")
+    lambda_range = _check_range(lambda_range, "lambda_range")
+    voting_samples = _check_int(voting_samples, "voting_samples", 1)
+    voting_bandwidth = check_positive(voting_bandwidth, "voting_bandwidth")
+    voting_grid_step = check_positive(voting_grid_step, "voting_grid_step")
+    if (lambda_range[1] - lambda_range[0]) / voting_grid_step > 4000:
+        raise ValueError("voting_grid_step is too fine for lambda_range (more than 4000 cells per axis)")
+    seed = _check_int(seed, "seed", 0)
+    min_inliers = max(2 * spec.num_points, 15) if min_inliers is None else _check_int(min_inliers, "min_inliers", 0)
+    n1 = Normalization.from_image_size(w1, h1, principal_point1)
+    n2 = Normalization.from_image_size(w2, h2, principal_point2)
+
+    if spec.essential:
+        scales = (focal1, focal2)
+        to_n = ((n1.scale / focal1) ** 2, (n2.scale / focal2) ** 2)
+    else:
+        scales = (n1.scale, n2.scale)
+        to_n = (1.0, 1.0)
+    u1 = (x1 - np.asarray(n1.center)) / scales[0]
+    u2 = (x2 - np.asarray(n2.center)) / scales[1]
+    r = _core.estimate_two_view(
+        u1, u2, solver, method, threshold_px, scales[0], scales[1], lambda_range, to_n,
+        max_iterations, min_iterations, success_probability, bool(adaptive), bool(local_optimization),
+        bool(refine), scoring == "msac", seed, voting_samples, voting_bandwidth, voting_grid_step, 10, 50, min_inliers,
+    )
+    lam1, lam2 = r["lambda1"] * to_n[0], r["lambda2"] * to_n[1]
+    success = bool(r["success"])
+    F = E = R = t = None
+    if success and spec.essential:
+        E = r["M"]
+        F = _canonical(np.linalg.inv(_kn(focal2, n2)).T @ E @ np.linalg.inv(_kn(focal1, n1)))
+        R, t = r["R"], r["t"]
+    elif success:
+        F = r["M"]
+        if focal1 is not None:
+            E = essential_from_F(F, focal1, focal2, n1, n2)
+            k1, k2 = lam1 * (focal1 / n1.scale) ** 2, lam2 * (focal2 / n2.scale) ** 2
+            m = r["inlier_mask"]
+            R, t, _ = _core.relative_pose_from_essential(E, u1[m] * n1.scale / focal1, u2[m] * n2.scale / focal2,
+                                                         k1, k2)
+    res = TwoViewResult(
+        success=success, model=model, solver=solver, method=method, lambda1=float(lam1), lambda2=float(lam2),
+        F=F, E=E, R=R, t=t, inlier_mask=np.asarray(r["inlier_mask"], dtype=bool).copy()
+        if success else np.zeros(len(x1), bool),
+        num_inliers=int(r["num_inliers"]) if success else 0, num_iterations=int(r["num_iterations"]),
+        runtime_s=float(r["runtime_s"]), normalization1=n1, normalization2=n2, threshold_px=threshold_px,
+        focal1=focal1, focal2=focal2, num_models=int(r["num_models"]), num_local_opt=int(r["num_local_opt"]),
+    )
+    if method == "kernel_voting":
+        res.vote_lambda1, res.vote_lambda2 = float(r["vote_lambda1_n"]), float(r["vote_lambda2_n"])
+        density = np.asarray(r["vote_density"])
+        res.vote_density = density[:, 0] if density.shape[1] == 1 else density
+        res.vote_grid = r["vote_grid_lo"] + r["vote_grid_step"] * np.arange(density.shape[0])
+        res.vote_roots = np.asarray(r["vote_roots"])
+    return res

@@ -1,0 +1,148 @@
+"""Metrics, ground-truth errors and the HTML report, on small synthetic models."""
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pycolmap
+import pytest
+
+from radialinit import report
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
+
+
+def _synthetic(seed=0, num_frames=5):
+    pycolmap.set_random_seed(seed)
+    opts = pycolmap.SyntheticDatasetOptions(num_rigs=1, num_frames_per_rig=num_frames, num_points3D=200,
+                                            num_cameras_per_rig=1)
+    opts.camera_model_id = pycolmap.CameraModelId.SIMPLE_DIVISION
+    opts.camera_params = [300.0, 512.0, 384.0, -0.3]
+    return pycolmap.synthesize_dataset(opts)
+
+
+def _random_rotation(rng):
+    q = rng.normal(size=4)
+    return pycolmap.Rotation3d(q / np.linalg.norm(q)).matrix()
+
+
+def test_reconstruction_stats_counts_and_errors():
+    rec = _synthetic()
+    s = report.reconstruction_stats(rec)
+    assert s["num_registered_images"] == 5
+    assert s["num_points3D"] == rec.num_points3D() > 100
+    assert s["mean_track_length"] >= 2
+    assert 0 <= s["mean_reprojection_error_px"] < 1e-6
+
+
+def test_similarity_from_poses_recovers_a_known_transform():
+    rng = np.random.default_rng(3)
+    R_est = np.array([_random_rotation(rng) for _ in range(6)])
+    c_est = rng.normal(size=(6, 3))
+    s, R, t = 2.5, _random_rotation(rng), np.array([1.0, -2.0, 0.5])
+    c_true = s * c_est @ R.T + t
+    R_true = R_est @ R.T  # cam_from_world rotations in the true frame
+    s2, R2, t2 = report.similarity_from_poses(R_est, c_est, R_true, c_true)
+    assert s2 == pytest.approx(s, rel=1e-12)
+    np.testing.assert_allclose(R2, R, atol=1e-12)
+    np.testing.assert_allclose(t2, t, atol=1e-12)
+
+
+def test_similarity_from_poses_collinear_centres_still_aligns_rotation():
+    rng = np.random.default_rng(4)
+    R_est = np.array([_random_rotation(rng) for _ in range(5)])
+    c_est = np.outer(np.arange(5.0), [1.0, 0.0, 0.0])  # a straight line: centres leave a roll free
+    R = _random_rotation(rng)
+    _, R2, _ = report.similarity_from_poses(R_est, c_est, R_est @ R.T, c_est @ R.T)
+    np.testing.assert_allclose(R2, R, atol=1e-12)
+
+
+def test_similarity_from_poses_refuses_bad_input():
+    with pytest.raises(ValueError, match="matching rotations"):
+        report.similarity_from_poses(np.eye(3)[None], np.zeros((1, 3)), np.eye(3)[None], np.zeros((1, 3)))
+
+
+def test_pose_errors_zero_after_similarity_and_sees_a_perturbed_rotation():
+    gt = _synthetic()
+    est = pycolmap.Reconstruction(gt)
+    est.transform(pycolmap.Sim3d(0.3, pycolmap.Rotation3d(np.array([0.1, -0.2, 0.3])), np.array([1.0, 2.0, 3.0])))
+    e = report.pose_errors(est, gt)
+    assert e["num_compared"] == 5
+    assert e["rotation_error_deg_max"] < 1e-6
+    assert e["centre_error_rel_max"] < 1e-9
+    # Rotate one camera by 2 degrees about its optical axis.
+    image_id = sorted(est.reg_image_ids())[2]
+    frame = est.frame(est.image(image_id).frame_id)
+    pose = frame.rig_from_world
+    frame.rig_from_world = pycolmap.Rigid3d(
+        pycolmap.Rotation3d(np.array([0.0, 0.0, np.radians(2.0)])) * pose.rotation, pose.translation
+    )
+    e = report.pose_errors(est, gt)
+    assert e["rotation_error_deg_max"] == pytest.approx(2.0, abs=0.5)
+    assert e["rotation_error_deg_median"] < 0.5
+
+
+def test_ray_angle_zero_for_same_camera_and_grows_with_focal_error():
+    cam = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
+    grid = report.image_circle_grid(640, 480, 16.0)
+    assert np.all(np.hypot(grid[:, 0] - 320, grid[:, 1] - 240) <= 240)
+    assert report.ray_angle_errors_deg(cam, cam, grid).max() < 1e-6
+    errs = []
+    for scale in (1.02, 1.05, 1.10):
+        other = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480,
+                                params=[300.0 * scale, 320.0, 240.0, -0.36])
+        errs.append(report.ray_angle_errors_deg(other, cam, grid).mean())
+    assert 0 < errs[0] < errs[1] < errs[2]
+
+
+def test_ray_angle_division_fit_of_equidistant_matches_the_documented_floor():
+    # example_data/README.md: best SIMPLE_DIVISION fit f 294.56, k -0.3834 of the equidistant camera
+    # (f 290), 0.134 deg mean over the whole image. Inside the image circle it must be smaller.
+    true = pycolmap.Camera(model="OPENCV_FISHEYE", width=640, height=480,
+                           params=[290.0, 290.0, 320.0, 240.0, 0.0, 0.0, 0.0, 0.0])
+    fit = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[294.56, 320.0, 240.0, -0.3834])
+    circle = report.ray_angle_errors_deg(fit, true, report.image_circle_grid(640, 480, 8.0)).mean()
+    xs, ys = np.meshgrid(np.arange(4, 640, 8.0), np.arange(4, 480, 8.0))
+    whole = report.ray_angle_errors_deg(fit, true, np.column_stack([xs.ravel(), ys.ravel()])).mean()
+    assert whole == pytest.approx(0.134, abs=0.02)
+    assert circle < whole
+
+
+def test_ground_truth_errors_of_the_truth_itself():
+    gt = _synthetic()
+    e = report.ground_truth_errors(pycolmap.Reconstruction(gt), gt)
+    assert e["registered_fraction"] == 1.0
+    assert e["rotation_error_deg_max"] < 1e-6
+    assert e["ray_angle_error_deg_max"] < 1e-6
+
+
+def test_undistorted_preview_of_a_pinhole_image_is_the_image():
+    rng = np.random.default_rng(0)
+    img = cv2.GaussianBlur((rng.random((120, 160)) * 255).astype(np.uint8), (0, 0), 2.0)
+    fp = 80.0 / np.tan(np.radians(100.0) / 2)  # the preview's own pinhole
+    cam = pycolmap.Camera(model="SIMPLE_PINHOLE", width=160, height=120, params=[fp, 80.0, 60.0])
+    out = report.undistorted_preview(img, cam)
+    assert out.shape == img.shape
+    diff = np.abs(out[2:-2, 2:-2].astype(float) - img[2:-2, 2:-2])
+    assert diff.max() <= 1.0
+
+
+def test_write_report_is_self_contained(tmp_path):
+    gt = _synthetic()
+    image_dir = tmp_path / "images"
+    image_dir.mkdir()
+    for im in gt.images.values():
+        cv2.imwrite(str(image_dir / im.name), np.full((768, 1024), 128, np.uint8))
+    summary = {"num_images": 5, **report.reconstruction_stats(gt), "runtime_s": 1.0,
+               "cameras": [report.camera_dict(c) for c in gt.cameras.values()],
+               "init": {"method": "radial", "fallback": None}}
+    density = {"lambda": np.linspace(-1, 1, 50).tolist(), "density": np.exp(-np.linspace(-5, 5, 50) ** 2).tolist(),
+               "peaks": [0.0]}
+    rep = report.write_report(tmp_path, image_dir, {"radial": ([gt], summary, density)}, gt)
+    data = json.loads((tmp_path / "report.json").read_text())
+    assert data["methods"]["radial"]["rotation_error_deg_max"] < 1e-6
+    assert rep["methods"]["radial"]["num_registered_images"] == 5
+    page = (tmp_path / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == 3  # density, preview, camera centres
+    assert "http" not in page  # nothing fetched from outside
