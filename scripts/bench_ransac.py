@@ -174,20 +174,22 @@ def pattern_ok(cells, table):
 
 
 def speed_report(args):
-    """RANSAC iterations/s per solver and time per estimate; scoring vs generation."""
-    lines = ["\n### Speed (1000 correspondences, 1000 plain RANSAC iterations, 20% mismatches)\n",
-             "| solver | iterations/s | ms / iteration | solve ms (batch) | score 1000 pts, µs | score / iteration |",
-             "|---|---|---|---|---|---|"]
+    """RANSAC iterations/s per solver and time per estimate. The scoring cost is
+    measured inside the loop: the same 1000 plain iterations on the data and on
+    the data tiled 10x (10000 correspondences, same samples' distribution)."""
+    lines = ["\n### Speed (1000 plain RANSAC iterations, 20% mismatches)\n",
+             "| solver | iterations/s (1000 pts) | ms / iteration | solve ms (batch call) | models / iteration "
+             "| scoring µs / model / 1000 pts | scoring share of an iteration |",
+             "|---|---|---|---|---|---|---|"]
     p = make_data((-0.2, -0.3), 0.2, 999, 1)
-    s = p.normalization.scale
-    t0 = time.perf_counter()
-    reps = 2000
-    for _ in range(reps):
-        _core.epipolar_distances(p.F, -0.2, -0.3, p.x1_n, p.x2_n, s, s)
-    score_us = (time.perf_counter() - t0) / reps * 1e6
-    for solver in SOLVERS:
+    for solver in [s for s in MODEL_OF if s in SOLVERS]:
         res = run_ours(p, solver, 1000, 0, False)
-        it_s = res.num_iterations / res.runtime_s
+        big = make_data((-0.2, -0.3), 0.2, 999, 1)
+        big.x1_px, big.x2_px = np.tile(p.x1_px, (10, 1)), np.tile(p.x2_px, (10, 1))
+        res10 = run_ours(big, solver, 1000, 0, False)
+        models = res.num_models / max(res.num_iterations, 1)
+        score_us = max(res10.runtime_s - res.runtime_s, 0.0) / 9 / max(res.num_models, 1) * 1e6
+        it_ms = res.runtime_s / res.num_iterations * 1e3
         n = SOLVERS[solver].num_points
         rng = np.random.default_rng(0)
         idx = np.stack([rng.choice(1000, n, replace=False) for _ in range(300)])
@@ -195,10 +197,9 @@ def speed_report(args):
         t0 = time.perf_counter()
         batch(solver, x1[idx], x2[idx])
         solve_ms = (time.perf_counter() - t0) / 300 * 1e3
-        models_per_it = res.num_models / max(res.num_iterations, 1)
-        score_share = models_per_it * score_us / (1e6 / it_s)
-        lines.append(f"| {solver} | {it_s:.0f} | {1e3 / it_s:.3f} | {solve_ms:.3f} | {score_us:.1f} "
-                     f"(x{models_per_it:.1f} models) | {score_share:.2f} |")
+        share = models * score_us / 1e3 / it_ms
+        lines.append(f"| {solver} | {1e3 / it_ms:.0f} | {it_ms:.3f} | {solve_ms:.3f} | {models:.2f} | {score_us:.1f} "
+                     f"| {share:.2f} |")
     return "\n".join(lines)
 
 
@@ -263,11 +264,13 @@ def kernel_voting_figures(args, out: Path):
                     est[nz].append((res.vote_lambda1, res.vote_lambda2))
             for k in range(1 if single else 2):
                 ax = axes[ci, k]
-                ax.boxplot([np.array(est[nz])[:, k] for nz in noises], labels=[f"{nz:g}" for nz in noises])
+                ax.boxplot([np.array(est[nz])[:, k] for nz in noises])
+                ax.set_xticks(range(1, len(noises) + 1), [f"{nz:g}" for nz in noises])
                 ax.axhline(lam[k], color="green")
                 ax.set_xlabel("noise σ [px]")
                 ax.set_ylabel(f"voted λ{k + 1}" if not single else "voted λ")
-                ax.set_title(f"{solver}: λ=({lam[0]}, {lam[1]}), {int(ratio * 100)}% inliers, K={K}, {reps} estimates")
+                ax.set_title(f"{solver}: λ=({lam[0]}, {lam[1]}), {int(ratio * 100)}% inliers, K={K}, {reps} est.",
+                             fontsize=8)
             med = {nz: np.median(np.array(est[nz]), axis=0).round(4).tolist() for nz in noises}
             iqr = {nz: (np.percentile(np.array(est[nz]), 75, axis=0) - np.percentile(np.array(est[nz]), 25, axis=0))
                    .round(4).tolist() for nz in noises}
@@ -277,15 +280,16 @@ def kernel_voting_figures(args, out: Path):
         plt.close(fig)
     # A vote density like the seed's Fig. 1 (right).
     solver = "f_l1l2_9pt" if "f_l1l2_9pt" in SOLVERS else "f_l1l2_12pt"
-    p = make_two_view(1000, inlier_ratio=0.8, lambda1=-0.6, lambda2=-0.05, noise_px=SIGMA, seed=42)
-    res = estimate_two_view(p.x1_px, p.x2_px, SIZE, solver=solver, method="kernel_voting", voting_samples=100)
+    p = make_two_view(1000, inlier_ratio=0.9, lambda1=-0.6, lambda2=-0.05, noise_px=0.5, seed=42)
+    res = estimate_two_view(p.x1_px, p.x2_px, SIZE, solver=solver, method="kernel_voting", voting_samples=200)
     fig, ax = plt.subplots(figsize=(5, 4.5))
     g = res.vote_grid
     ax.imshow(res.vote_density.T, origin="lower", extent=(g[0], g[-1], g[0], g[-1]), cmap="viridis")
     ax.plot([p.lambda1_n], [p.lambda2_n], "r+", ms=12, label="truth")
     ax.set_xlabel("λ1")
     ax.set_ylabel("λ2")
-    ax.set_title(f"{solver} votes, K=100: peak ({res.vote_lambda1:.4f}, {res.vote_lambda2:.4f})")
+    ax.set_title(f"{solver}, σ=0.5 px, 10% mm, K=200: peak ({res.vote_lambda1:.3f}, {res.vote_lambda2:.3f})",
+                 fontsize=9)
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "vote_density.png", dpi=110)

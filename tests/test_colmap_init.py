@@ -256,6 +256,22 @@ def test_seed_reconstruction_keeps_our_pair_and_pose(room_db, room_pair, tmp_pat
     assert errs["rotation_error_deg_median"] < 0.5
 
 
+@pytest.mark.parametrize("call, message", [
+    (lambda db: ci.estimate_pair(db, 1, 1), "must differ"),
+    (lambda db: ci.estimate_pair(db, 1, 99), "image_id2: no image 99"),
+    (lambda db: ci.estimate_pair(db, 1, 2, method="vote"), "method must be one of"),
+    (lambda db: ci.estimate_pair(db, 1, 2, focal_prior=0.0), "focal_prior"),
+    (lambda db: ci.initial_pair_candidates(db, max_candidates=0), "max_candidates"),
+    (lambda db: ci.initial_pair_candidates(db.parent / "missing.db"), "missing.db does not exist"),
+    (lambda db: ci.extract_and_match(db.parent / "x.db", ROOM / "images", []), "image_names"),
+    (lambda db: ci.extract_and_match(db.parent / "x.db", ROOM / "nowhere", ["a.jpg"]), "image_dir"),
+])
+def test_steps_refuse_bad_arguments(room_db, call, message):
+    with pytest.raises(ValueError, match=message):
+        call(room_db)
+    assert not (room_db.parent / "missing.db").exists()  # nothing created on the way
+
+
 def test_set_camera_model_resets_to_colmap_default(room_db, tmp_path):
     db = _copy(room_db, tmp_path)
     ci.set_camera_model(db, "SIMPLE_RADIAL")
@@ -263,3 +279,101 @@ def test_set_camera_model_resets_to_colmap_default(room_db, tmp_path):
         cam = d.read_all_cameras()[0]
     assert cam.model.name == "SIMPLE_RADIAL"
     assert list(cam.params) == [1.2 * 640, 320.0, 240.0, 0.0] and not cam.has_prior_focal_length
+
+
+def test_radial_falls_back_to_colmap_when_no_pair_is_trustworthy(room_db, tmp_path):
+    db = _copy(room_db, tmp_path)
+    opts = ci.ReconstructOptions(num_threads=THREADS, min_pair_inliers=10**6, show_progress=False)
+    result = ci.map_database(db, ROOM / "images", opts)
+    assert result.init == "radial"
+    assert result.init_info["fallback"].startswith("no trustworthy two-view estimate")
+    summary = ci.summarize(result, 4, result.runtime_s)
+    assert summary["init"]["fallback"] == result.init_info["fallback"]
+
+
+# ------------------------------------------------------------- end to end
+
+
+def _compare(scene, out, images=None):
+    image_dir = scene / "images"
+    if images is not None:
+        image_dir = out.parent / "images"
+        image_dir.mkdir()
+        for name in images:
+            shutil.copyfile(scene / "images" / name, image_dir / name)
+    opts = ci.ReconstructOptions(num_threads=THREADS, seed=0, show_progress=False)
+    return ci.compare(image_dir, out, opts, scene / "ground_truth")
+
+
+@pytest.fixture(scope="module")
+def room_report(tmp_path_factory):
+    return _compare(ROOM, tmp_path_factory.mktemp("room_e2e") / "out")
+
+
+@pytest.fixture(scope="module")
+def courtyard_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("courtyard_e2e") / "out"
+    return out, _compare(COURTYARD, out)
+
+
+@pytest.mark.parametrize("scene", ["room", "courtyard"])
+def test_end_to_end_meets_the_targets(scene, room_report, courtyard_report):
+    rep = room_report if scene == "room" else courtyard_report[1]
+    ours = rep["methods"]["radial"]
+    assert ours["init"]["fallback"] is None
+    assert ours["num_registered_images"] >= 0.95 * ours["num_images"]
+    assert ours["mean_reprojection_error_px"] <= 1.0
+    assert ours["rotation_error_deg_median"] <= 0.5
+    assert ours["ray_angle_error_deg_mean"] <= 0.3
+    assert ours["centre_error_rel_median"] <= 0.01
+    cam = ours["cameras"][0]
+    assert cam["model"] == "SIMPLE_DIVISION"
+    if scene == "room":  # the exact model: f 300, k -0.36
+        assert cam["params"][0] == pytest.approx(300.0, rel=0.005)
+        assert cam["params"][3] == pytest.approx(-0.36, abs=0.005)
+    else:  # the best division fit of the equidistant lens: f 294.56, k -0.3834
+        assert cam["params"][0] == pytest.approx(294.56, rel=0.02)
+        assert cam["params"][3] == pytest.approx(-0.3834, abs=0.02)
+
+
+def test_end_to_end_beats_both_baselines_on_the_equidistant_scene(courtyard_report):
+    methods = courtyard_report[1]["methods"]
+    ours = methods["radial"]
+    for name in ("colmap", "colmap-division"):
+        base = methods[name]
+        assert ours["ray_angle_error_deg_mean"] < base["ray_angle_error_deg_mean"], name
+        assert ours["rotation_error_deg_median"] < base["rotation_error_deg_median"], name
+        assert ours["centre_error_rel_median"] < base["centre_error_rel_median"], name
+    # COLMAP's default camera is off by degrees of viewing-ray angle despite a low reprojection error.
+    assert methods["colmap"]["ray_angle_error_deg_mean"] > 2.0
+    assert methods["colmap"]["mean_reprojection_error_px"] < 2.0
+
+
+def test_end_to_end_short_equidistant_sequence_only_ours_is_right(tmp_path):
+    # Three consecutive views, triangulation angles of a few degrees: COLMAP's own
+    # initialisation either finds no pair (the usual outcome) or, for some image orders,
+    # starts with a wrong camera (f ~ 700 px, ~18 deg of ray-angle error). Ours starts right.
+    rep = _compare(COURTYARD, tmp_path / "out", ["courtyard_03.jpg", "courtyard_04.jpg", "courtyard_05.jpg"])
+    ours = rep["methods"]["radial"]
+    assert ours["num_registered_images"] == 3
+    assert ours["ray_angle_error_deg_mean"] < 0.3
+    assert ours["rotation_error_deg_median"] < 0.5
+    for name in ("colmap", "colmap-division"):
+        base = rep["methods"][name]
+        assert base["num_registered_images"] == 0 or base["ray_angle_error_deg_mean"] > 2.0, (name, base)
+
+
+def test_end_to_end_outputs_on_disk(courtyard_report):
+    out, rep = courtyard_report
+    assert not (out / ci.INCOMPLETE_MARKER).exists() and not (out / ci.STAGING_DIR).exists()
+    assert json.loads((out / "report.json").read_text())["methods"].keys() == rep["methods"].keys()
+    assert (out / "report.html").read_text().count("data:image/png;base64,") >= 2
+    for name in ci.INIT_METHODS:
+        summary = json.loads((out / name / "summary.json").read_text())
+        for key in ("num_images", "num_registered_images", "num_points3D", "mean_reprojection_error_px",
+                    "mean_track_length", "cameras", "init", "runtime_s"):
+            assert key in summary, (name, key)
+        rec = pycolmap.Reconstruction(str(out / name / "sparse" / "0"))
+        assert rec.num_reg_images() == summary["num_registered_images"]
+    init = json.loads((out / "radial" / "summary.json").read_text())["init"]
+    assert len(init["pair"]) == 2 and init["num_inliers"] > 100 and init["model"] == "f_l"

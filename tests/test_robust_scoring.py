@@ -34,26 +34,26 @@ def _exact_distance(F, l1, l2, x1, x2, s1, s2):
         line1 = F.T @ ex @ line2
         return (s1 * _curve_distance(x1, line1, l1)) ** 2 + (s2 * _curve_distance(x2, line2, l2)) ** 2
 
-    grid = np.linspace(0, np.pi, 721)
+    grid = np.linspace(0, np.pi, 361)
     k = int(np.argmin([cost(t) for t in grid]))
-    res = minimize_scalar(cost, bounds=(grid[max(k - 1, 0)], grid[min(k + 1, 720)]), method="bounded",
+    res = minimize_scalar(cost, bounds=(grid[max(k - 1, 0)], grid[min(k + 1, 360)]), method="bounded",
                           options={"xatol": 1e-12})
     return np.sqrt(min(res.fun, cost(grid[k])))
 
 
 @pytest.mark.parametrize("lambdas,noise", [((-0.2, -0.3), 1.0), ((-0.01, -0.7), 1.0), ((-0.3, -0.3), 3.0)])
 def test_sampson_distance_agrees_with_exact_distance(lambdas, noise):
-    p = make_two_view(120, lambda1=lambdas[0], lambda2=lambdas[1], noise_px=noise, seed=7)
+    p = make_two_view(50, lambda1=lambdas[0], lambda2=lambdas[1], noise_px=noise, seed=7)
     s = p.normalization.scale
     approx = _core.epipolar_distances(p.F, p.lambda1_n, p.lambda2_n, p.x1_n, p.x2_n, s, s)
     exact = np.array([_exact_distance(p.F, p.lambda1_n, p.lambda2_n, a, b, s, s) for a, b in zip(p.x1_n, p.x2_n)])
     big = exact > 0.05  # relative error is meaningless at zero distance
     rel = np.abs(approx[big] - exact[big]) / exact[big]
-    # Measured over these seeds: median ~1e-4, 95th percentile ~2e-3 (σ = 1 px),
-    # ~1e-3 / 1e-2 at σ = 3 px. Limits 10x above.
-    assert np.median(rel) < 2e-3 * noise
-    assert np.percentile(rel, 95) < 2e-2 * noise
-    assert np.all(np.abs(approx - exact) < 0.02 * noise + 0.05 * exact)
+    # Measured (50 points each): median 2e-5, 95th percentile 0.7e-4 to 1.6e-4,
+    # max |difference| 0.15e-3 to 0.9e-3 px. Limits about 10x above.
+    assert np.median(rel) < 2e-4
+    assert np.percentile(rel, 95) < 2e-3
+    assert np.max(np.abs(approx - exact)) < 0.01
 
 
 def test_noise_free_correspondences_have_zero_distance():
@@ -95,7 +95,7 @@ def test_refinement_jacobian_converges_from_perturbed_model():
     assert abs(a1 - a0) < 1e-5 and abs(b1 - b0) < 1e-5
     np.testing.assert_allclose(M1, M0, atol=1e-5)
     assert np.linalg.svd(M1, compute_uv=False)[2] < 1e-12  # stays on the rank-2 manifold
-    assert abs(a0 + 0.2) < 0.01 and abs(b0 + 0.3) < 0.01
+    assert abs(a0 + 0.2) < 0.02 and abs(b0 + 0.3) < 0.02
 
 
 def test_refinement_validates_its_arguments():

@@ -50,11 +50,6 @@ def test_lists_and_non_contiguous_arrays_are_accepted(name):
         assert as_tuples(solve(name, a, b)) == expected
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=TypeError,
-    reason="convert.cpp formats the shape with py::cast(std::vector) but lacks #include <pybind11/stl.h>",
-)
 @pytest.mark.parametrize("name", NAMES)
 def test_wrong_shape_names_the_argument(name):
     x1s, x2s = sample(name)

@@ -52,8 +52,10 @@ def residual(x1, x2, M, lam1, lam2) -> float:
 
 @pytest.mark.parametrize("name,case", ALL_CASES)
 def test_noise_free_closest_solution_is_exact(name, case):
-    # Measured per case: median log10 λ error -14 .. -11.8, 95th percentile -12.8 .. -10.6;
-    # log10 F distance median ≈ -13.7, 95th percentile ≈ -12.5.
+    # Measured per case (150 instances): median log10 λ error -14.0 .. -11.8, 95th
+    # percentile -13.2 .. -10.6; log10 F distance median -14.1 .. -13.7, 99th
+    # percentile -12.6 .. -11.4. A D2 row paired with the wrong point (the known
+    # f_l_9pt bug) gives median -0.01 here.
     _, _, gts, result = solved(name, case)
     err = closest_errors(*result, gts)
     lam = quantiles(err.log10_lambda)
@@ -116,21 +118,23 @@ def test_noisy_minimal_sample(name):
     """σ = 1 px (1000 × 1000 image, the default protocol), λ = (-0.2, -0.3) or -0.2.
 
     Measured median max(|Δλ1|, |Δλ2|) of the closest solution, 300 instances:
-    16pt 0.26, 12pt 0.45, 9pt 0.24 — one minimal sample with 1 px noise pins λ
-    only to a few tenths in this geometry (the values agree with an
-    independent scipy QEP solve), so the bounds are 2× the measurements.
+    16pt 0.26, 12pt 0.34, 9pt 0.26 (quartiles about 0.13 and 0.5-0.9). One
+    minimal sample with 1 px noise pins λ only to a few tenths in this
+    geometry — the 9-point values agree with an independent scipy QEP solve to
+    1e-8 — so the issue's 0.05 holds only with more points (next test); the
+    bounds here are about 2× the measurements.
     """
     case = "-0.2" if solvers.SOLVERS[name].single_lambda else "-0.2/-0.3"
     _, _, gts, result = solved(name, case, noise_px=1.0, count=300)
     err = closest_errors(*result, gts)
-    bound = {"f_l1l2_16pt": 0.5, "f_l1l2_12pt": 0.9, "f_l_9pt": 0.5}[name]
+    bound = {"f_l1l2_16pt": 0.5, "f_l1l2_12pt": 0.7, "f_l_9pt": 0.5}[name]
     q = quantiles(err.abs_lambda)
     assert q["median"] < bound, q
 
 
 def test_noisy_least_squares_meets_the_issue_bound():
     """σ = 1 px: with 100 points the 16-point least-squares solver has median
-    |Δλ| < 0.05 (measured 0.014)."""
+    |Δλ| < 0.05 (measured 0.014, 95th percentile 0.041)."""
     _, _, gts, result = solved("f_l1l2_16pt", "-0.2/-0.3", noise_px=1.0, num_points=100, count=200)
     q = quantiles(closest_errors(*result, gts).abs_lambda)
     assert q["median"] < 0.05, q

@@ -117,32 +117,47 @@ def test_refinement_improves_lambda_accuracy():
     assert np.median(err_ref) < 0.5 * np.median(err_raw)
 
 
-def test_kernel_voting_two_lambdas(two_lambda_problem):
-    p = two_lambda_problem
-    solver = "f_l1l2_9pt" if "f_l1l2_9pt" in SOLVERS else "f_l1l2_12pt"
-    res = estimate_two_view(p.x1_px, p.x2_px, SIZE, solver=solver, method="kernel_voting",
-                            voting_samples=100, seed=4)
+@pytest.mark.parametrize("solver", ["f_l1l2_12pt", "f_l1l2_16pt"])
+def test_kernel_voting_two_lambdas_noise_free(solver):
+    """Noise-free matches with 15% mismatches: the clean samples' roots coincide, so
+    the highest peak of the 2-D density is the true (λ1, λ2)."""
+    p = make_two_view(600, inlier_ratio=0.85, lambda1=-0.2, lambda2=-0.3, noise_px=0.0, seed=21)
+    res = estimate_two_view(p.x1_px, p.x2_px, SIZE, solver=solver, method="kernel_voting", seed=4)
     assert res.success and res.method == "kernel_voting"
     n = len(res.vote_grid)
     assert res.vote_density.shape == (n, n)
     assert res.vote_grid[0] == pytest.approx(-1.0) and res.vote_grid[-1] == pytest.approx(1.0)
     i, j = np.unravel_index(np.argmax(res.vote_density), res.vote_density.shape)
-    assert abs(res.vote_grid[i] - res.vote_lambda1) < 0.02 and abs(res.vote_grid[j] - res.vote_lambda2) < 0.02
-    assert abs(res.vote_lambda1 + 0.2) < 0.03 and abs(res.vote_lambda2 + 0.3) < 0.03
-    assert abs(res.lambda1 + 0.2) < 0.01 and abs(res.lambda2 + 0.3) < 0.01
+    assert abs(res.vote_grid[i] - res.vote_lambda1) < 0.01 and abs(res.vote_grid[j] - res.vote_lambda2) < 0.01
+    assert abs(res.vote_lambda1 + 0.2) < 0.002 and abs(res.vote_lambda2 + 0.3) < 0.002
     assert np.all(np.abs(res.vote_roots) < 1.0) and res.vote_roots.shape[1] == 2
-    _check_inliers(res, p)
+    assert 1 <= len(res.vote_peaks) <= 3
+    np.testing.assert_array_equal(res.vote_peaks[0], [res.vote_lambda1, res.vote_lambda2])
+    gaps = [np.linalg.norm(a - b) for k, a in enumerate(res.vote_peaks) for b in res.vote_peaks[:k]]
+    assert all(g > 0.02 for g in gaps)  # distinct modes, a bandwidth apart at least
+    assert abs(res.lambda1 + 0.2) < 1e-6 and abs(res.lambda2 + 0.3) < 1e-6
+    np.testing.assert_array_equal(res.inlier_mask, p.inliers)
 
 
-def test_kernel_voting_single_lambda(one_lambda_problem):
-    p = one_lambda_problem
-    solver = "f_l_8pt" if "f_l_8pt" in SOLVERS else "f_l_9pt"
-    res = estimate_two_view(p.x1_px, p.x2_px, SIZE, model="f_l", solver=solver, method="kernel_voting", seed=4)
+def test_kernel_voting_single_lambda_noise_free():
+    p = make_two_view(600, inlier_ratio=0.85, lambda1=-0.3, noise_px=0.0, seed=22)
+    res = estimate_two_view(p.x1_px, p.x2_px, SIZE, model="f_l", solver="f_l_9pt", method="kernel_voting", seed=4)
     assert res.success
     assert res.vote_density.ndim == 1 and res.vote_density.shape == res.vote_grid.shape
     assert abs(res.vote_grid[np.argmax(res.vote_density)] - res.vote_lambda1) < 0.01
-    assert abs(res.vote_lambda1 + 0.3) < 0.02 and res.vote_lambda1 == res.vote_lambda2
-    assert abs(res.lambda1 + 0.3) < 0.01
+    assert abs(res.vote_lambda1 + 0.3) < 0.002 and res.vote_lambda1 == res.vote_lambda2
+    assert abs(res.lambda1 + 0.3) < 1e-6
+
+
+def test_kernel_voting_then_refinement_on_noisy_data(two_lambda_problem):
+    """σ = 0.5 px, 15% mismatches: with K = 100 only ~14 of the 12-tuples are clean
+    and their roots scatter by ~0.03, so the peak may miss (here it does); the
+    fixed-λ RANSAC and the final refinement with free λ still reach < 0.01."""
+    p = two_lambda_problem
+    res = estimate_two_view(p.x1_px, p.x2_px, SIZE, solver="f_l1l2_12pt", method="kernel_voting", seed=4)
+    assert res.success
+    assert abs(res.lambda1 + 0.2) < 0.01 and abs(res.lambda2 + 0.3) < 0.01
+    _check_inliers(res, p)
 
 
 def test_nothing_found_is_not_an_error():
@@ -214,6 +229,7 @@ def test_result_type_is_exported():
         (dict(lambda_range=(1, -1)), "lambda_range"),
         (dict(principal_point1=(np.nan, 0)), "principal_point"),
         (dict(voting_bandwidth=0), "voting_bandwidth"),
+        (dict(voting_peaks=0), "voting_peaks"),
         (dict(voting_grid_step=1e-6), "voting_grid_step"),
         (dict(scoring="lmeds"), "scoring"),
         (dict(success_probability=1.0), "success_probability"),

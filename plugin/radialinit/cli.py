@@ -20,10 +20,11 @@ import sys
 import threading
 from pathlib import Path
 
+from tqdm.contrib.logging import logging_redirect_tqdm
+
 log = logging.getLogger("radialinit")
 
 EXIT_FAILURE = 1
-EXIT_INTERRUPTED = 130
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
@@ -41,6 +42,9 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads", type=int, default=-1, metavar="N",
                    help="number of threads (default: all cores)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--estimator", choices=["kernel_voting", "ransac"], default="kernel_voting",
+                   help="two-view estimation: kernel voting for lambda then LO-RANSAC (default), "
+                        "or LO-RANSAC over the minimal solver")
     p.add_argument("--refine-principal-point", action="store_true",
                    help="also refine the principal point in bundle adjustment")
     loud = p.add_mutually_exclusive_group()
@@ -92,6 +96,7 @@ def _options(args, init: str = "radial"):
         focal_prior=args.focal_prior,
         num_threads=args.threads,
         seed=args.seed,
+        estimator=args.estimator,
         refine_principal_point=args.refine_principal_point,
         show_progress=not args.quiet,
     )
@@ -184,14 +189,15 @@ def main(argv=None) -> int:
     token = pycolmap.CancellationToken()
     previous = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        _run_in_worker(args.run, args, token)
+        with logging_redirect_tqdm():
+            _run_in_worker(args.run, args, token)
     except _Interrupted as e:
         token.cancel()
         print(f"radialinit: interrupted ({e}); {args.output_dir} is marked INCOMPLETE, "
               "the input is untouched; rerun to restart", file=sys.stderr, flush=True)
         logging.shutdown()
         # The COLMAP call in the worker cannot be joined promptly; leave at once.
-        os._exit(EXIT_INTERRUPTED)
+        os._exit(128 + e.signum)
     except (ReconstructionError, ValueError, OSError) as e:
         if args.debug:
             raise

@@ -41,11 +41,12 @@ import pycolmap
 from tqdm import tqdm
 
 from radialinit import division
-from radialinit._validate import as_point_pair, check_positive
+from radialinit._validate import check_positive
 
 log = logging.getLogger(__name__)
 
 INIT_METHODS = ("radial", "colmap", "colmap-division")
+ESTIMATORS = ("kernel_voting", "ransac")  # radialinit.two_view.estimate_two_view methods
 CAMERA_MODES = {
     "single": pycolmap.CameraMode.SINGLE,
     "per-folder": pycolmap.CameraMode.PER_FOLDER,
@@ -71,6 +72,7 @@ class ReconstructOptions:
     num_threads: int = -1
     seed: int = 0
     threshold_px: float = 1.0
+    estimator: str = "kernel_voting"
     max_pair_candidates: int = 5
     min_pair_inliers: int = 100
     min_tri_angle_deg: float = 3.0
@@ -89,6 +91,8 @@ class ReconstructOptions:
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
         check_positive(self.threshold_px, "threshold_px")
+        if self.estimator not in ESTIMATORS:
+            raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {self.estimator!r}")
         if not isinstance(self.max_pair_candidates, int) or self.max_pair_candidates < 1:
             raise ValueError(f"max_pair_candidates must be a positive integer, got {self.max_pair_candidates!r}")
         if not isinstance(self.min_pair_inliers, int) or self.min_pair_inliers < 8:
@@ -97,10 +101,28 @@ class ReconstructOptions:
         return self
 
 
+def open_database(database):
+    """``pycolmap.Database.open`` for a database that must exist (pycolmap
+    would silently create an empty one)."""
+    if not Path(database).is_file():
+        raise ValueError(f"database {database} does not exist")
+    return pycolmap.Database.open(database)
+
+
 def quiet_colmap(verbose: bool = False) -> None:
     """COLMAP's glog output: errors only unless ``verbose``."""
     pycolmap.logging.minloglevel = 0 if verbose else 2
     pycolmap.logging.stderrthreshold = 0 if verbose else 2
+
+
+@contextmanager
+def _step(name: str, timings: dict):
+    """Log a pipeline step and record its duration in ``timings``."""
+    log.info("%s ...", name)
+    t = time.perf_counter()
+    yield
+    timings[name] = round(time.perf_counter() - t, 3)
+    log.debug("%s: %.2f s", name, timings[name])
 
 
 # ------------------------------------------------------------------ input
@@ -178,12 +200,23 @@ def extract_and_match(
     f = 1.2·max(w, h) without a focal prior."""
     if camera_mode not in CAMERA_MODES:
         raise ValueError(f"camera_mode must be one of {', '.join(CAMERA_MODES)}, got {camera_mode!r}")
+    if not Path(image_dir).is_dir():
+        raise ValueError(f"image_dir {image_dir} is not a folder")
+    if isinstance(image_names, str) or not list(image_names):
+        raise ValueError("image_names must be a non-empty list of image paths relative to image_dir")
+    reader = pycolmap.ImageReaderOptions(camera_model=camera_model)
+    # Import first: image ids then follow the sorted names. The multi-threaded
+    # extractor alone numbers images in completion order, which changes the
+    # pair order and with it COLMAP's results from run to run.
+    pycolmap.Database.open(database).close()  # creates it
+    pycolmap.import_images(database, image_dir, camera_mode=CAMERA_MODES[camera_mode],
+                           image_names=list(image_names), options=reader)
     pycolmap.extract_features(
         database,
         image_dir,
         image_names=list(image_names),
         camera_mode=CAMERA_MODES[camera_mode],
-        reader_options=pycolmap.ImageReaderOptions(camera_model=camera_model),
+        reader_options=reader,
         extraction_options=pycolmap.FeatureExtractionOptions(num_threads=num_threads),
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
@@ -200,7 +233,7 @@ def extract_and_match(
 def set_camera_model(database, model: str) -> None:
     """Rewrite every camera as ``model`` (same parameter layout ``f, cx, cy, k``),
     k = 0, default focal, no prior: COLMAP's starting point for a baseline."""
-    with pycolmap.Database.open(database) as db:
+    with open_database(database) as db:
         for cam in db.read_all_cameras():
             fresh = pycolmap.Camera(
                 model=model,
@@ -216,7 +249,7 @@ def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_
     """Clear every two-view geometry and verify all matched pairs again with
     the database cameras; returns the number of verified pairs.
     (COLMAP skips pairs that already have inliers, hence the clearing.)"""
-    with pycolmap.Database.open(database) as db:
+    with open_database(database) as db:
         db.clear_two_view_geometries()
     pycolmap.geometric_verification(
         database,
@@ -224,7 +257,7 @@ def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_
         two_view_geometry_options=two_view_geometry_options(seed),
         cancellation_token=cancellation_token,
     )
-    with pycolmap.Database.open(database) as db:
+    with open_database(database) as db:
         return int(db.num_verified_image_pairs())
 
 
@@ -257,7 +290,7 @@ def grid_coverage(points_px, width: int, height: int, cells: int = 8) -> float:
 def pair_matches(database, image_id1: int, image_id2: int, verified: bool = False):
     """Pixel correspondences ``(x1, x2)`` of a pair: all putative matches, or
     COLMAP's verified inliers."""
-    with pycolmap.Database.open(database) as db:
+    with open_database(database) as db:
         if verified:
             m = db.read_two_view_geometry(image_id1, image_id2).inlier_matches
         else:
@@ -270,7 +303,9 @@ def pair_matches(database, image_id1: int, image_id2: int, verified: bool = Fals
 
 def initial_pair_candidates(database, max_candidates: int = 5, min_num_verified: int = 100) -> list[PairCandidate]:
     """Pairs ranked by verified matches × spread over both images (best first)."""
-    with pycolmap.Database.open(database) as db:
+    if isinstance(max_candidates, bool) or not isinstance(max_candidates, int) or max_candidates < 1:
+        raise ValueError(f"max_candidates must be a positive integer, got {max_candidates!r}")
+    with open_database(database) as db:
         images = {im.image_id: im for im in db.read_all_images()}
         cameras = {c.camera_id: c for c in db.read_all_cameras()}
         pair_ids, verified = db.read_two_view_geometry_num_inliers()
@@ -386,7 +421,12 @@ class InitialPair:
 
 
 def _pair_setup(database, image_id1: int, image_id2: int):
-    with pycolmap.Database.open(database) as db:
+    if image_id1 == image_id2:
+        raise ValueError(f"image_id1 and image_id2 must differ, got {image_id1} twice")
+    with open_database(database) as db:
+        for name, image_id in (("image_id1", image_id1), ("image_id2", image_id2)):
+            if not db.exists_image(image_id):
+                raise ValueError(f"{name}: no image {image_id!r} in {database}")
         im1, im2 = db.read_image(image_id1), db.read_image(image_id2)
         cam1, cam2 = db.read_camera(im1.camera_id), db.read_camera(im2.camera_id)
     return im1, im2, cam1, cam2
@@ -398,7 +438,7 @@ def estimate_pair(
     image_id2: int,
     focal_prior: float | None = None,
     threshold_px: float = 1.0,
-    method: str = "ransac",
+    method: str = "kernel_voting",
     seed: int = 0,
 ) -> InitialPair | None:
     """Our robust two-view estimate on one pair's putative matches, or None if
@@ -408,6 +448,10 @@ def estimate_pair(
     (shared-focal assumption, principal point at the image centre)."""
     from radialinit.two_view import estimate_two_view, focal_from_F
 
+    if focal_prior is not None:
+        check_positive(focal_prior, "focal_prior")
+    if method not in ESTIMATORS:
+        raise ValueError(f"method must be one of {', '.join(ESTIMATORS)}, got {method!r}")
     im1, im2, cam1, cam2 = _pair_setup(database, image_id1, image_id2)
     x1, x2 = pair_matches(database, image_id1, image_id2)
     if len(x1) < 16:
@@ -430,6 +474,8 @@ def estimate_pair(
     else:
         f1 = f2 = focal_from_F(res.F, norm1, norm2)
         source = "fundamental"
+        if not 0.2 * norm1.scale < f1 < 10.0 * norm1.scale:  # at the search bounds: F says nothing
+            return None
     if res.R is not None:
         R, t = np.asarray(res.R), np.asarray(res.t).reshape(3)
     else:
@@ -452,7 +498,7 @@ def estimate_initial_pair(
     candidates,
     focal_prior: float | None = None,
     threshold_px: float = 1.0,
-    method: str = "ransac",
+    method: str = "kernel_voting",
     seed: int = 0,
     min_tri_angle_deg: float = 3.0,
     min_inlier_ratio: float = 0.3,
@@ -501,7 +547,7 @@ def cameras_from_initial_pair(database, init: InitialPair) -> list:
     """Cameras for every database camera: the pair's own estimates, and for the
     other cameras (per-folder or per-image modes) the pair's λ_n with the focal
     scaled to their size."""
-    with pycolmap.Database.open(database) as db:
+    with open_database(database) as db:
         images = {im.image_id: im for im in db.read_all_images()}
         cams = db.read_all_cameras()
     estimates = {
@@ -520,7 +566,7 @@ def cameras_from_initial_pair(database, init: InitialPair) -> list:
 def write_cameras(database, cameras, prior_focal: bool = True) -> None:
     """Update the database cameras (matched by ``camera_id``), flagged as
     having a focal prior so that COLMAP's verification uses the distortion."""
-    with pycolmap.Database.open(database) as db:
+    with open_database(database) as db:
         for cam in cameras:
             cam.has_prior_focal_length = prior_focal
             db.update_camera(cam)
@@ -549,7 +595,7 @@ def seed_reconstruction(database, init: InitialPair, options: pycolmap.Increment
     cameras through ``IncrementalMapper``, triangulate, run a global BA.
     Returns ``(database_cache, reconstruction_manager)`` for
     :func:`continue_mapping`; raises ReconstructionError if nothing triangulates."""
-    with pycolmap.Database.open(database) as db:
+    with open_database(database) as db:
         cache = pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
     manager = pycolmap.ReconstructionManager()
     rec = manager.get(manager.add())
@@ -574,13 +620,14 @@ def continue_mapping(cache, manager, options: pycolmap.IncrementalPipelineOption
     """Let ``IncrementalPipeline`` register the remaining images into the
     seeded reconstruction (and build further models from what is left)."""
     pipeline = pycolmap.IncrementalPipeline(options, cache, manager)
-    _run_with_progress(pipeline, cache.num_images(), show_progress)
+    seeded = sum(manager.get(i).num_reg_images() for i in range(manager.size()))
+    _run_with_progress(pipeline, cache.num_images(), show_progress, seeded)
     return _sorted_models(manager)
 
 
 def colmap_mapping(database, options: pycolmap.IncrementalPipelineOptions, show_progress: bool = False):
     """COLMAP's own incremental mapping: its initial pair, pose and camera."""
-    with pycolmap.Database.open(database) as db:
+    with open_database(database) as db:
         cache = pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
     manager = pycolmap.ReconstructionManager()
     pipeline = pycolmap.IncrementalPipeline(options, cache, manager)
@@ -588,8 +635,9 @@ def colmap_mapping(database, options: pycolmap.IncrementalPipelineOptions, show_
     return _sorted_models(manager)
 
 
-def _run_with_progress(pipeline, num_images: int, show_progress: bool) -> None:
-    bar = tqdm(total=num_images, desc="registering images", unit="img", disable=not show_progress, leave=False)
+def _run_with_progress(pipeline, num_images: int, show_progress: bool, registered: int = 0) -> None:
+    bar = tqdm(total=num_images, initial=registered, desc="registering images", unit="img",
+               disable=not show_progress, leave=False)
     pipeline.add_callback(pycolmap.IncrementalPipelineCallback.INITIAL_IMAGE_PAIR_REG_CALLBACK, lambda: bar.update(2))
     pipeline.add_callback(pycolmap.IncrementalPipelineCallback.NEXT_IMAGE_REG_CALLBACK, lambda: bar.update(1))
     try:
@@ -615,7 +663,12 @@ def refine_globally(reconstruction, refine_principal_point: bool = False, num_th
     )
     ba.ceres.solver_options.num_threads = num_threads
     ba.ceres.solver_options.max_num_iterations = 200
-    pycolmap.bundle_adjustment(reconstruction, ba)
+    config = pycolmap.BundleAdjustmentConfig()
+    for image_id in reconstruction.reg_image_ids():
+        config.add_image(image_id)
+    config.fix_gauge(pycolmap.BundleAdjustmentGauge.TWO_CAMS_FROM_WORLD)
+    # Not pycolmap.bundle_adjustment: it resets COLMAP's log level to INFO.
+    pycolmap.create_default_bundle_adjuster(ba, config, reconstruction).solve()
     reconstruction.update_point_3d_errors()
 
 
@@ -675,17 +728,19 @@ def prepare_database(database, image_dir, image_names, opts: ReconstructOptions,
         if not src.is_file():
             raise ReconstructionError(f"database {src} does not exist")
         shutil.copyfile(src, database)
-        with pycolmap.Database.open(database) as db:
+        with open_database(database) as db:
             has_features = db.num_images() > 0 and db.num_keypoints() > 0
             has_matches = db.num_matches() > 0
         if has_features and has_matches:
+            log.info("reusing the features and matches of %s", src)
             set_camera_model(database, "SIMPLE_DIVISION")
             reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token)
             return
         database.unlink()
-    extract_and_match(database, image_dir, image_names, opts.camera_mode, "SIMPLE_DIVISION",
-                      opts.num_threads, opts.seed, cancellation_token)
-    with pycolmap.Database.open(database) as db:
+    with _step(f"extracting and matching features of {len(image_names)} images", {}):
+        extract_and_match(database, image_dir, image_names, opts.camera_mode, "SIMPLE_DIVISION",
+                          opts.num_threads, opts.seed, cancellation_token)
+    with open_database(database) as db:
         if db.num_images() < 2:
             raise ReconstructionError("COLMAP could not read at least two of the images")
         if db.num_verified_image_pairs() == 0:
@@ -708,47 +763,58 @@ def map_database(database, image_dir, opts: ReconstructOptions, cancellation_tok
     initialisation, with a warning, when our estimate finds nothing trustworthy."""
     t0 = time.perf_counter()
     if opts.init == "colmap":
+        # Without a focal prior COLMAP's verification ignores the camera model
+        # (PYCOLMAP_NOTES.md), so the shared verification is already its own.
         set_camera_model(database, "SIMPLE_RADIAL")
-        reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token)
     if opts.init != "radial":
-        models = colmap_mapping(database, pipeline_options(opts, image_dir), opts.show_progress)
+        with _step(f"incremental mapping ({opts.init})", {}):
+            models = colmap_mapping(database, pipeline_options(opts, image_dir), opts.show_progress)
         return MethodResult(opts.init, models, {"method": opts.init, "fallback": None}, time.perf_counter() - t0)
     models, info = _radial_mapping(database, image_dir, opts, cancellation_token)
     return MethodResult("radial", models, info, time.perf_counter() - t0)
 
 
 def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_token):
-    candidates = initial_pair_candidates(database, opts.max_pair_candidates, opts.min_pair_inliers)
-    init, notes = estimate_initial_pair(
-        database, candidates, opts.focal_prior, opts.threshold_px, seed=opts.seed,
-        min_tri_angle_deg=opts.min_tri_angle_deg, show_progress=opts.show_progress,
-    )
-    info = {"method": "radial", "candidates": [asdict(c) for c in candidates], "rejected": notes}
+    timings: dict = {}
+    info = {"method": "radial", "timings_s": timings}
+    with _step("choosing initial-pair candidates", timings):
+        candidates = initial_pair_candidates(database, opts.max_pair_candidates, opts.min_pair_inliers)
+    with _step("two-view estimation", timings):
+        init, notes = estimate_initial_pair(
+            database, candidates, opts.focal_prior, opts.threshold_px, opts.estimator, opts.seed,
+            min_tri_angle_deg=opts.min_tri_angle_deg, show_progress=opts.show_progress,
+        )
+    info.update(candidates=[asdict(c) for c in candidates], rejected=notes)
     if init is None:
         reason = "no trustworthy two-view estimate" + (f" ({notes[0]})" if notes else " (no candidate pair)")
-        return _fallback(database, image_dir, opts, info, reason)
+        return _fallback(database, image_dir, opts, info, reason, cameras_written=False)
     info.update(init.to_dict())
-    cams = cameras_from_initial_pair(database, init)
-    write_cameras(database, cams)
-    reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token)
+    with _step("re-verifying every pair with the estimated camera", timings):
+        cams = cameras_from_initial_pair(database, init)
+        write_cameras(database, cams)
+        reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token)
     po = pipeline_options(opts, image_dir, cams)
-    try:
-        cache, manager = seed_reconstruction(database, init, po)
-    except ReconstructionError as e:
-        return _fallback(database, image_dir, opts, info, f"seeding failed: {e}")
-    models = continue_mapping(cache, manager, po, opts.show_progress)
+    with _step("seeding the reconstruction with our pair, pose and camera", timings):
+        try:
+            cache, manager = seed_reconstruction(database, init, po)
+        except ReconstructionError as e:
+            return _fallback(database, image_dir, opts, info, f"seeding failed: {e}")
+    with _step("incremental mapping", timings):
+        models = continue_mapping(cache, manager, po, opts.show_progress)
     if not models:
         return _fallback(database, image_dir, opts, info, "mapping from our initial pair registered nothing")
-    for rec in models:
-        refine_globally(rec, opts.refine_principal_point, opts.num_threads)
+    with _step("global bundle adjustment", timings):
+        for rec in models:
+            refine_globally(rec, opts.refine_principal_point, opts.num_threads)
     info["fallback"] = None
     return models, info
 
 
-def _fallback(database, image_dir, opts: ReconstructOptions, info: dict, reason: str):
+def _fallback(database, image_dir, opts: ReconstructOptions, info: dict, reason: str, cameras_written=True):
     log.warning("falling back to COLMAP's default initialisation: %s", reason)
-    set_camera_model(database, "SIMPLE_DIVISION")
-    reverify_pairs(database, opts.num_threads, opts.seed)
+    if cameras_written:
+        set_camera_model(database, "SIMPLE_DIVISION")
+        reverify_pairs(database, opts.num_threads, opts.seed)
     info["fallback"] = reason
     return colmap_mapping(database, pipeline_options(opts, image_dir), opts.show_progress), info
 
@@ -808,7 +874,8 @@ def reconstruct(image_dir, output_dir, options: ReconstructOptions | None = None
         prepare_database(db, image_dir, names, opts, database, cancellation_token)
         result = map_database(db, image_dir, opts, cancellation_token)
         if not result.models:
-            raise ReconstructionError(f"{opts.init}: no model could be built (too few matches to initialise)")
+            raise ReconstructionError(f"--init {opts.init}: no image pair could initialise a model "
+                                      "(too few matches or too little parallax)")
         summary = write_result(stage, result, len(names), time.perf_counter() - t0)
     return summary
 

@@ -81,7 +81,10 @@ def similarity_from_poses(R_est, c_est, R_true, c_true):
 
 
 def _rotation_angle_deg(R) -> float:
-    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
+    """Rotation angle of R, accurate near 0 (atan2 of its sine and cosine)."""
+    R = np.asarray(R, dtype=float)
+    sin = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2.0
+    return float(np.degrees(np.arctan2(sin, (np.trace(R) - 1.0) / 2.0)))
 
 
 def _poses_by_name(rec) -> dict:
@@ -140,11 +143,10 @@ def ray_angle_errors_deg(camera_est, camera_true, pixels) -> np.ndarray:
     A pixel the estimated model cannot unproject counts as 90°."""
     a = np.asarray(camera_est.cam_ray_from_img(pixels), dtype=float)
     b = np.asarray(camera_true.cam_ray_from_img(pixels), dtype=float)
-    na, nb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.einsum("ij,ij->i", a, b) / (na * nb)
-        ang = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    return np.where(np.isfinite(ang), ang, 90.0)
+    with np.errstate(invalid="ignore"):
+        ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b)))
+    ok = np.isfinite(ang) & (np.linalg.norm(a, axis=1) > 0)
+    return np.where(ok, ang, 90.0)
 
 
 def calibration_errors(rec, gt, step_px: float = 8.0) -> dict:

@@ -65,6 +65,7 @@ class TwoViewResult:
     vote_grid: np.ndarray | None = field(default=None, repr=False)
     vote_density: np.ndarray | None = field(default=None, repr=False)
     vote_roots: np.ndarray | None = field(default=None, repr=False)
+    vote_peaks: np.ndarray | None = field(default=None, repr=False)
     num_models: int = 0
     num_local_opt: int = 0
 
@@ -220,6 +221,7 @@ def estimate_two_view(
     voting_samples: int = 100,
     voting_bandwidth: float = 0.02,
     voting_grid_step: float = 0.0025,
+    voting_peaks: int = 3,
     min_inliers: int | None = None,
     seed: int = 0,
 ) -> TwoViewResult:
@@ -232,7 +234,9 @@ def estimate_two_view(
     feasible interval of normalized λ. ``scoring="ransac"`` counts inliers
     instead of MSAC. Kernel voting draws ``voting_samples`` minimal samples and
     votes their feasible roots with a Gaussian kernel of width
-    ``voting_bandwidth`` on a grid of step ``voting_grid_step``. The same seed
+    ``voting_bandwidth`` on a grid of step ``voting_grid_step``; λ is fixed at
+    each of the ``voting_peaks`` highest peaks in turn for an 8-point LO-RANSAC,
+    the best-scoring one is refined (``vote_lambda*`` is the highest peak). The same seed
     gives the same result. ``success`` needs ``min_inliers`` inliers (default
     twice the solver's sample size, at least 15).
     """
@@ -263,6 +267,7 @@ def estimate_two_view(
         raise ValueError(f"success_probability must be in (0, 1), got {success_probability!r}")
     lambda_range = _check_range(lambda_range, "lambda_range")
     voting_samples = _check_int(voting_samples, "voting_samples", 1)
+    voting_peaks = _check_int(voting_peaks, "voting_peaks", 1)
     voting_bandwidth = check_positive(voting_bandwidth, "voting_bandwidth")
     voting_grid_step = check_positive(voting_grid_step, "voting_grid_step")
     if (lambda_range[1] - lambda_range[0]) / voting_grid_step > 4000:
@@ -283,7 +288,8 @@ def estimate_two_view(
     r = _core.estimate_two_view(
         u1, u2, solver, method, threshold_px, scales[0], scales[1], lambda_range, to_n,
         max_iterations, min_iterations, success_probability, bool(adaptive), bool(local_optimization),
-        bool(refine), scoring == "msac", seed, voting_samples, voting_bandwidth, voting_grid_step, 10, 50, min_inliers,
+        bool(refine), scoring == "msac", seed, voting_samples, voting_bandwidth, voting_grid_step, voting_peaks,
+        10, 50, min_inliers,
     )
     lam1, lam2 = r["lambda1"] * to_n[0], r["lambda2"] * to_n[1]
     success = bool(r["success"])
@@ -314,4 +320,5 @@ def estimate_two_view(
         res.vote_density = density[:, 0] if density.shape[1] == 1 else density
         res.vote_grid = r["vote_grid_lo"] + r["vote_grid_step"] * np.arange(density.shape[0])
         res.vote_roots = np.asarray(r["vote_roots"])
+        res.vote_peaks = np.asarray(r["vote_peaks"])
     return res

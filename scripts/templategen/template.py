@@ -266,7 +266,7 @@ def build(variant: Variant, eqs: list[Poly]) -> Template:
     rows = expand(eqs, variant.multipliers)
     t = partition(eqs, rows, variant.action_variable, variant.permissible)
     E, R, P = _blocks(t.columns, t.num_e, t.num_r)
-    if not condition(eqs, rows, E, R, P, variant.dim):
+    if variant.basis == "selection" and not condition(eqs, rows, E, R, P, variant.dim):
         raise ArithmeticError(f"{variant.name}: the expansion does not satisfy the rank condition")
     if variant.basis == "standard":
         B = fixed_basis(eqs, rows, E, R, P, variant.dim)

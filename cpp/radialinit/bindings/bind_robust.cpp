@@ -78,6 +78,10 @@ py::dict result_to_dict(const TwoViewResult& r, double runtime_s) {
     for (std::size_t i = 0; i < v.roots.size(); ++i)
       for (int j = 0; j < 2; ++j) roots.mutable_data()[2 * i + j] = v.roots[i](j);
     d["vote_roots"] = roots;
+    py::array_t<double> peaks({static_cast<py::ssize_t>(v.peaks.size()), py::ssize_t(2)});
+    for (std::size_t i = 0; i < v.peaks.size(); ++i)
+      for (int j = 0; j < 2; ++j) peaks.mutable_data()[2 * i + j] = v.peaks[i](j);
+    d["vote_peaks"] = peaks;
     py::array_t<double> dens({static_cast<py::ssize_t>(v.density.n1), static_cast<py::ssize_t>(v.density.n2)});
     std::copy(v.density.values.begin(), v.density.values.end(), dens.mutable_data());
     d["vote_density"] = dens;
@@ -92,7 +96,7 @@ py::dict estimate(const DoubleArray& x1, const DoubleArray& x2, const std::strin
                   std::pair<double, double> lambda_range, std::pair<double, double> lambda_to_n,
                   int max_iterations, int min_iterations, double success_probability, bool adaptive,
                   bool local_optimization, bool final_refinement, bool msac, unsigned long long seed,
-                  int voting_samples, double voting_bandwidth, double voting_grid_step,
+                  int voting_samples, double voting_bandwidth, double voting_grid_step, int voting_peaks,
                   int local_opt_iterations, int refine_iterations, int min_inliers) {
   auto pts = point_pair(x1, x2);
   TwoViewOptions opt;
@@ -110,7 +114,7 @@ py::dict estimate(const DoubleArray& x1, const DoubleArray& x2, const std::strin
   opt.ransac.seed = seed;
   opt.final_refinement = final_refinement;
   opt.msac = msac;
-  opt.voting = {voting_samples, voting_bandwidth, voting_grid_step};
+  opt.voting = {voting_samples, voting_bandwidth, voting_grid_step, voting_peaks};
   opt.local_opt_iterations = local_opt_iterations;
   opt.refine_iterations = refine_iterations;
   opt.min_inliers = min_inliers;
@@ -191,7 +195,7 @@ void bind_robust(py::module_& m) {
         py::arg("lambda_to_n"), py::arg("max_iterations"), py::arg("min_iterations"),
         py::arg("success_probability"), py::arg("adaptive"), py::arg("local_optimization"),
         py::arg("final_refinement"), py::arg("msac"), py::arg("seed"), py::arg("voting_samples"),
-        py::arg("voting_bandwidth"), py::arg("voting_grid_step"), py::arg("local_opt_iterations"),
+        py::arg("voting_bandwidth"), py::arg("voting_grid_step"), py::arg("voting_peaks"), py::arg("local_opt_iterations"),
         py::arg("refine_iterations"), py::arg("min_inliers"),
         "LO-RANSAC or kernel voting + fixed-lambda LO-RANSAC over a solver of the table (solver units in, "
         "distances in pixels via scale1/scale2). Returns a dict.");

@@ -6,10 +6,11 @@
 namespace radialinit {
 
 Points2 points_from_array(const DoubleArray& a, const std::string& name) {
-  if (a.ndim() != 2 || a.shape(1) != 2)
-    throw std::invalid_argument(name + " must be an (N, 2) array of points, got shape " +
-                                std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(
-                                    a.shape(), a.shape() + a.ndim()))))));
+  if (a.ndim() != 2 || a.shape(1) != 2) {
+    std::string shape;
+    for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
+    throw std::invalid_argument(name + " must be an (N, 2) array of points, got shape (" + shape + ")");
+  }
   const auto r = a.unchecked<2>();
   Points2 pts(static_cast<std::size_t>(a.shape(0)));
   for (py::ssize_t i = 0; i < a.shape(0); ++i) {

@@ -1,5 +1,6 @@
 #include "radialinit/poly/elimination_template.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <stdexcept>
@@ -30,32 +31,54 @@ void TemplateSolver::fill(const std::vector<Polynomial>& eqs, RowMatrix* C) cons
 
 namespace {
 
-// In-place LU with partial pivoting on the first k columns of the row-major C,
-// applied across all columns; zero multipliers skip their row (the template is
-// sparse). False on an exactly zero pivot column.
+// Rows whose pivot candidate is at least this fraction of the column's largest
+// entry compete on sparsity (threshold partial pivoting, as sparse LU codes do):
+// it bounds element growth while keeping the fill-in of the sparse template low.
+constexpr double kPivotThreshold = 0.1;
+
+// In-place LU of the row-major C on its first k columns (applied across all
+// columns), threshold partial pivoting, sparse row updates. False on an exactly
+// zero pivot column. nz, count: scratch.
 template <class Matrix>
-bool eliminate_columns(Matrix* C, int k) {
+bool eliminate_columns(Matrix* C, int k, std::vector<int>* nz, std::vector<int>* count) {
   Matrix& A = *C;
   const int rows = static_cast<int>(A.rows()), cols = static_cast<int>(A.cols());
+  count->resize(rows);
+  for (int i = 0; i < rows; ++i) (*count)[i] = static_cast<int>((A.row(i).array() != 0.0).count());
   for (int j = 0; j < k; ++j) {
-    int p = j;
-    double best = std::abs(A(j, j));
-    for (int i = j + 1; i < rows; ++i) {
-      const double a = std::abs(A(i, j));
-      if (a > best) {
-        best = a;
-        p = i;
-      }
-    }
+    double best = 0.0;
+    for (int i = j; i < rows; ++i) best = std::max(best, std::abs(A(i, j)));
     if (!(best > 0.0) || !std::isfinite(best)) return false;
-    if (p != j) A.row(p).swap(A.row(j));
+    int p = -1;
+    for (int i = j; i < rows; ++i)
+      if (std::abs(A(i, j)) >= kPivotThreshold * best && (p < 0 || (*count)[i] < (*count)[p])) p = i;
+    if (p != j) {
+      A.row(p).swap(A.row(j));
+      std::swap((*count)[p], (*count)[j]);
+    }
     const double inv = 1.0 / A(j, j);
     const int n = cols - j - 1;
+    nz->clear();
+    for (int c = j + 1; c < cols; ++c)
+      if (A(j, c) != 0.0) nz->push_back(c);
+    const bool sparse = 2 * static_cast<int>(nz->size()) < n;
     for (int i = j + 1; i < rows; ++i) {
       const double l = A(i, j);
       if (l == 0.0) continue;
-      A.row(i).tail(n).noalias() -= (l * inv) * A.row(j).tail(n);
+      const double f = l * inv;
       A(i, j) = 0.0;
+      if (sparse) {
+        int& ci = (*count)[i];
+        --ci;
+        for (const int c : *nz) {
+          const double before = A(i, c);
+          A(i, c) = before - f * A(j, c);
+          ci += before == 0.0;
+        }
+      } else {
+        A.row(i).tail(n).noalias() -= f * A.row(j).tail(n);
+        (*count)[i] = static_cast<int>((A.row(i).tail(n).array() != 0.0).count());
+      }
     }
   }
   return true;
@@ -70,7 +93,8 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
   RowMatrix C;
   fill(eqs, &C);
   const int ne = t_.num_e, nr = t_.num_r, np = t_.num_p, dim = t_.dim, k = ne + nr;
-  if (!eliminate_columns(&C, k)) return false;
+  std::vector<int> nz, count;
+  if (!eliminate_columns(&C, k, &nz, &count)) return false;
 
   // Eq 8: X_R = TR X_P.
   Eigen::MatrixXd TR = -C.block(ne, k, nr, np);
@@ -120,8 +144,10 @@ int TemplateSolver::solve(const std::vector<Polynomial>& eqs,
   int found = 0;
   for (int i = 0; i < t_.dim; ++i) {
     const std::complex<double> ev = values(i);
-    if (std::abs(ev.imag()) > 1e-10 * std::max(1.0, std::abs(ev.real()))) continue;
-    if (ev.imag() < 0.0 && ev.imag() != 0.0) continue;  // one of a near-real pair
+    // Real, or a near-real pair (round-off can split a double real root):
+    // keep the real part of one of the pair.
+    if (std::abs(ev.imag()) > 1e-8 * std::max(1.0, std::abs(ev.real()))) continue;
+    if (ev.imag() < 0.0) continue;
     Eigen::VectorXcd v = vectors.col(i);
     Eigen::Index big;
     v.cwiseAbs().maxCoeff(&big);

@@ -50,6 +50,32 @@ void EpipolarProblem::local_optimize(EpipolarModel* m, LambdaMode mode, int iter
   }
 }
 
+void EpipolarProblem::final_refine(EpipolarModel* m, LambdaMode mode, int iterations) const {
+  local_optimize(m, mode, iterations, 1);
+  RefineOptions ro;
+  ro.max_iterations = iterations;
+  ro.essential = essential;
+  ro.lambda_mode = mode;
+  for (int round = 0; round < 2; ++round) {
+    std::vector<double> near;
+    for (std::size_t i = 0; i < size(); ++i) {
+      const double d = std::sqrt(sampson_sq(*m, (*x1)[i], (*x2)[i], scales));
+      if (d < 3.0 * threshold_px) near.push_back(d);
+    }
+    if (near.size() < 16) return;
+    std::nth_element(near.begin(), near.begin() + near.size() / 2, near.end());
+    const double sigma = std::min(threshold_px, 1.4826 * near[near.size() / 2]);
+    if (!(sigma > 0.0)) return;
+    ro.loss_scale_px = 2.0 * sigma;
+    const std::vector<int> in = inliers(*m, 3.0 * sigma);
+    if (in.size() < 16) return;
+    EpipolarModel trial = *m;
+    const double cost = refine_epipolar(*x1, *x2, in, scales, ro, &trial);
+    if (!std::isfinite(cost) || !feasibility.contains(trial.lambda1, trial.lambda2)) return;
+    *m = trial;
+  }
+}
+
 SolverEstimator::SolverEstimator(const SolverInfo& solver, const EpipolarProblem& problem)
     : solver_(solver), problem_(problem), s1_(solver.num_points), s2_(solver.num_points) {}
 

@@ -45,6 +45,11 @@ struct EpipolarProblem {
   // `final_rounds` more rounds at tau; each round runs `iterations` LM steps.
   // Kept only if the model stays finite and feasible.
   void local_optimize(EpipolarModel* m, LambdaMode mode, int iterations, int final_rounds) const;
+  // Final refinement: local optimisation, then two rounds on the correspondences
+  // within 3 sigma with a Cauchy scale of 2 sigma, sigma = 1.4826 median |r| over
+  // those within 3 tau (at most tau). The tau-truncated rounds alone anchor the
+  // estimate to the hypothesis and discard the tails of the true matches.
+  void final_refine(EpipolarModel* m, LambdaMode mode, int iterations) const;
 };
 
 class SolverEstimator {

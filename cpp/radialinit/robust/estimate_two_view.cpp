@@ -52,6 +52,7 @@ void TwoViewOptions::check(std::size_t num_points) const {
   require(min_inliers >= 0, "min_inliers must be non-negative");
   require(local_opt_iterations >= 1 && refine_iterations >= 1, "refinement iterations must be at least 1");
   require(voting.num_samples >= 1, "voting_samples must be at least 1");
+  require(voting.num_peaks >= 1, "voting_peaks must be at least 1");
   require(std::isfinite(voting.bandwidth) && voting.bandwidth > 0.0, "voting_bandwidth must be positive");
   require(std::isfinite(voting.grid_step) && voting.grid_step > 0.0 &&
               (feasibility.hi - feasibility.lo) / voting.grid_step <= 4000.0,
@@ -72,15 +73,24 @@ TwoViewResult estimate_two_view(const Points2& x1, const Points2& x2, const TwoV
     res.used_voting = true;
     res.voting = kernel_vote(solver, problem, opt.voting, opt.ransac.seed);
     if (!res.voting.success) return res;
-    FixedLambdaEstimator est(res.voting.lambda1_n / opt.feasibility.to_n1,
-                             res.voting.lambda2_n / opt.feasibility.to_n2, problem);
-    res.stats = ransac(est, opt.ransac, &best);
+    // Fixed-lambda LO-RANSAC at each voted peak; the best score wins.
+    for (const Eigen::Vector2d& peak : res.voting.peaks) {
+      FixedLambdaEstimator est(peak(0) / opt.feasibility.to_n1, peak(1) / opt.feasibility.to_n2, problem);
+      EpipolarModel m;
+      const RansacStats st = ransac(est, opt.ransac, &m);
+      const int total_iterations = res.stats.iterations + st.iterations;
+      if (st.score < res.stats.score) {
+        res.stats = st;
+        best = m;
+      }
+      res.stats.iterations = total_iterations;
+    }
   } else {
     SolverEstimator est(solver, problem);
     res.stats = ransac(est, opt.ransac, &best);
   }
   if (!std::isfinite(res.stats.score) || res.stats.num_inliers == 0) return res;
-  if (opt.final_refinement) problem.local_optimize(&best, lambda_mode(solver), opt.refine_iterations, 2);
+  if (opt.final_refinement) problem.final_refine(&best, lambda_mode(solver), opt.refine_iterations);
   best.M = canonical_matrix(best.M);
   res.model = best;
   res.inlier_mask.assign(x1.size(), 0);

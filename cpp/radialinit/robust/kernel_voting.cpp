@@ -85,6 +85,35 @@ Eigen::Vector2d mean_shift(const std::vector<Eigen::Vector2d>& roots, Eigen::Vec
   return x;
 }
 
+// Grid local maxima (>= every neighbour), highest first, at least two bandwidths apart.
+std::vector<Eigen::Vector2d> grid_peaks(const VoteDensity& d, bool single, double bandwidth, int max_peaks) {
+  std::vector<std::pair<double, std::size_t>> cand;
+  for (int i = 0; i < d.n1; ++i)
+    for (int j = 0; j < d.n2; ++j) {
+      const double v = d.values[static_cast<std::size_t>(i) * d.n2 + j];
+      if (!(v > 0.0)) continue;
+      bool is_max = true;
+      for (int di = -1; di <= 1 && is_max; ++di)
+        for (int dj = -1; dj <= 1 && is_max; ++dj) {
+          const int a = i + di, b = j + dj;
+          if ((di == 0 && dj == 0) || a < 0 || b < 0 || a >= d.n1 || b >= d.n2) continue;
+          is_max = v >= d.values[static_cast<std::size_t>(a) * d.n2 + b];
+        }
+      if (is_max) cand.emplace_back(v, static_cast<std::size_t>(i) * d.n2 + j);
+    }
+  std::sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<Eigen::Vector2d> peaks;
+  for (const auto& c : cand) {
+    if (static_cast<int>(peaks.size()) >= max_peaks) break;
+    const double p1 = d.lo + static_cast<double>(c.second / d.n2) * d.step;
+    const Eigen::Vector2d p(p1, single ? p1 : d.lo + static_cast<double>(c.second % d.n2) * d.step);
+    bool separated = true;
+    for (const Eigen::Vector2d& q : peaks) separated = separated && (p - q).norm() > 2.0 * bandwidth;
+    if (separated) peaks.push_back(p);
+  }
+  return peaks;
+}
+
 }  // namespace
 
 KernelVotingResult kernel_vote(const SolverInfo& solver, const EpipolarProblem& problem,
@@ -96,14 +125,16 @@ KernelVotingResult kernel_vote(const SolverInfo& solver, const EpipolarProblem& 
   const double lo = problem.feasibility.lo, hi = problem.feasibility.hi;
   res.density = vote(res.roots, solver.single_lambda, lo, hi, opt);
   if (res.roots.empty()) return res;
-  const auto& v = res.density.values;
-  const std::size_t peak = static_cast<std::size_t>(std::max_element(v.begin(), v.end()) - v.begin());
-  const double p1 = lo + static_cast<double>(peak / res.density.n2) * opt.grid_step;
-  const double p2 = solver.single_lambda ? p1 : lo + static_cast<double>(peak % res.density.n2) * opt.grid_step;
-  const Eigen::Vector2d mode = mean_shift(res.roots, Eigen::Vector2d(p1, p2), solver.single_lambda, opt.bandwidth);
-  res.lambda1_n = mode(0);
-  res.lambda2_n = mode(1);
-  res.success = std::isfinite(mode(0)) && std::isfinite(mode(1));
+  for (const Eigen::Vector2d& p : grid_peaks(res.density, solver.single_lambda, opt.bandwidth, opt.num_peaks)) {
+    const Eigen::Vector2d mode = mean_shift(res.roots, p, solver.single_lambda, opt.bandwidth);
+    bool fresh = mode.allFinite();  // two grid maxima may climb to the same mode
+    for (const Eigen::Vector2d& q : res.peaks) fresh = fresh && (mode - q).norm() > opt.bandwidth;
+    if (fresh) res.peaks.push_back(mode);
+  }
+  if (res.peaks.empty()) return res;
+  res.lambda1_n = res.peaks[0](0);
+  res.lambda2_n = res.peaks[0](1);
+  res.success = true;
   return res;
 }
 

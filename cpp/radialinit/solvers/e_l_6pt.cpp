@@ -6,6 +6,7 @@
 
 #include "radialinit/poly/elimination_template.h"
 #include "radialinit/poly/polynomial.h"
+#include "radialinit/solvers/one_lambda_epipolar.h"
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/templates/e_l_6pt.h"
 #include "radialinit/templates/e_l_6pt_seed.h"
@@ -24,27 +25,11 @@ const MonomialSpace& space() {
   return s;
 }
 
-// Exponents of the 9 trailing monomials [E23λ, E31λ, E32λ, λ², E23, E31, E32, λ, 1]
-// of the epipolar monomial vector (the support of every g_i).
-constexpr int kGMonomials[9][4] = {{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}, {0, 0, 0, 2}, {1, 0, 0, 0},
+// Exponents of the 9 trailing monomials [E23λ, E23, E31λ, E32λ, λ², E31, E32, λ, 1]
+// of the epipolar monomial vector (one_lambda_epipolar.h), the support of every
+// g_i; the leading six are E11, E12, E21, E22, E13λ, E13 (eq 18).
+constexpr int kGMonomials[9][4] = {{1, 0, 0, 1}, {1, 0, 0, 0}, {0, 1, 0, 1}, {0, 0, 1, 1}, {0, 0, 0, 2},
                                    {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}};
-
-// The 6×15 epipolar system in the order [E11, E12, E21, E22, E13λ, E13 | E23λ,
-// E31λ, E32λ, λ², E23, E31, E32, λ, 1], G–J eliminated: the rows of G hold
-// g_1..g_6 (eq 18). False if the 6×6 block is singular.
-bool eliminate_epipolar(const Points2& x1, const Points2& x2, Eigen::Matrix<double, 6, 9>* G) {
-  Eigen::Matrix<double, 6, 15> A;
-  for (int i = 0; i < 6; ++i) {
-    const double a = x1[i](0), b = x1[i](1), c = x2[i](0), d = x2[i](1);
-    const double r1 = a * a + b * b, r2 = c * c + d * d;
-    A.row(i) << c * a, c * b, d * a, d * b, c * r1, c, d * r1, r2 * a, r2 * b, r1 * r2, d, a, b,
-        r1 + r2, 1.0;
-  }
-  const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(A.leftCols<6>());
-  if (lu.rank() < 6) return false;
-  *G = lu.solve(A.rightCols<9>());
-  return G->allFinite();
-}
 
 std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 6, 9>& G) {
   static const std::vector<int> index = [] {
@@ -83,23 +68,29 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
   return out;
 }
 
-int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x2,
-               RadialSolutions* out) {
+// Polishing iterations (Gauss-Newton on the original constraints) per solution.
+constexpr int kPolishIterations = 6;
+
+int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2,
+               bool polish, RadialSolutions* out) {
   out->clear();
   Eigen::Matrix<double, 6, 9> G;
-  if (!eliminate_epipolar(x1, x2, &G)) return 0;
+  QuarterTurns turns;
+  if (!eliminate_one_lambda<6>(x1, x2, &G, &turns)) return 0;
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
-  const poly::TemplateSolver solver(t, space());
   solver.solve(reduced_system(g), &xs);
   for (const Eigen::VectorXd& x : xs) {
     // Eq 19: back-substitution of the eliminated entries.
     Eigen::Matrix3d E;
     E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
         -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), x(0), x(1), x(2), 1.0;
+    E = turns.undo(E);
     if (!E.allFinite()) continue;
-    out->push_back({canonical_matrix(E), x(3), x(3)});
+    double lambda = x(3);
+    if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);
+    out->push_back({canonical_matrix(E), lambda, lambda});
   }
   return static_cast<int>(out->size());
 }
@@ -107,19 +98,28 @@ int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x
 }  // namespace
 
 int e_l_6pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::e_l_6pt::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
+  return solve_with(solver, x1, x2, true, out);
+}
+
+int e_l_6pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
+  return solve_with(solver, x1, x2, false, out);
 }
 
 int e_l_6pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::e_l_6pt_std::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::e_l_6pt_std::data(), space());
+  return solve_with(solver, x1, x2, true, out);
 }
 
 int e_l_6pt_tuned(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::e_l_6pt_tuned::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::e_l_6pt_tuned::data(), space());
+  return solve_with(solver, x1, x2, true, out);
 }
 
 int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::e_l_6pt_seed::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::e_l_6pt_seed::data(), space());
+  return solve_with(solver, x1, x2, true, out);
 }
 
 }  // namespace radialinit

@@ -38,11 +38,16 @@ int f_l1l2_16pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
     D.row(i) << p * u, p * v, q * u, q * v, p, p * r1, q, q * r1, u, u * r2, v, v * r2, 1.0, r1, r2, r1 * r2;
   }
   if (!D.allFinite()) return 0;  // coordinates too large to square
-  // D = Q R: R (16 x 16) has D's right singular vectors, and a fixed-size SVD is fast.
+  // v: D's smallest right singular vector = R's, with D = Q R. The eigenvector
+  // of R^T R is fast but squares the condition number; one step of inverse
+  // iteration, v <- (R^T R)^{-1} v by two triangular solves, restores SVD accuracy.
   const Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 16>> qr(D);
   const Eigen::Matrix<double, 16, 16> R = qr.matrixQR().topRows<16>().triangularView<Eigen::Upper>();
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 16, 16>, Eigen::NoQRPreconditioner> svd(R, Eigen::ComputeFullV);
-  const Eigen::Matrix<double, 16, 1> m = svd.matrixV().col(15);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 16, 16>> eig(R.transpose() * R);
+  Eigen::Matrix<double, 16, 1> m = eig.eigenvectors().col(0);
+  Eigen::Matrix<double, 16, 1> refined = R.transpose().triangularView<Eigen::Lower>().solve(m);
+  R.triangularView<Eigen::Upper>().solveInPlace(refined);
+  if (refined.allFinite() && refined.norm() > 0.0) m = refined.normalized();
   const double lambda1 = ratio(m, {{{4, 5}, {6, 7}, {12, 13}, {14, 15}}});
   const double lambda2 = ratio(m, {{{8, 9}, {10, 11}, {12, 14}, {13, 15}}});
   Eigen::Matrix3d F;

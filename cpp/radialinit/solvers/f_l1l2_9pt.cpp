@@ -8,7 +8,7 @@
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/templates/f_l1l2_9pt.h"
-#include "radialinit/templates/f_l1l2_9pt_seed.h"
+#include "radialinit/templates/f_l1l2_9pt_small.h"
 #include "radialinit/templates/f_l1l2_9pt_std.h"
 
 namespace radialinit {
@@ -81,7 +81,7 @@ int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x
   solver.solve(eqs, &xs);
   const poly::NewtonPolisher newton(eqs);
   for (Eigen::VectorXd& x : xs) {
-    newton.polish(x.data(), 2);
+    newton.polish(x.data(), 5);
     // Eq 13: back-substitution of the eliminated entries.
     Eigen::Matrix3d F;
     F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
@@ -103,8 +103,8 @@ int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   return solve_with(templates::f_l1l2_9pt_std::data(), x1, x2, out);
 }
 
-int f_l1l2_9pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::f_l1l2_9pt_seed::data(), x1, x2, out);
+int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(templates::f_l1l2_9pt_small::data(), x1, x2, out);
 }
 
 }  // namespace radialinit

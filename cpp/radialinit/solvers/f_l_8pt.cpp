@@ -6,6 +6,7 @@
 
 #include "radialinit/poly/elimination_template.h"
 #include "radialinit/poly/polynomial.h"
+#include "radialinit/solvers/one_lambda_epipolar.h"
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/templates/f_l_8pt.h"
 #include "radialinit/templates/f_l_8pt_std.h"
@@ -23,26 +24,10 @@ const MonomialSpace& space() {
 }
 
 // Exponents of the 7 trailing monomials [F31λ, F32λ, λ², F31, F32, λ, 1] of the
-// epipolar monomial vector (the support of every g_i).
+// epipolar monomial vector (one_lambda_epipolar.h), the support of every g_i;
+// the leading eight are F11, F12, F21, F22, F13λ, F13, F23λ, F23.
 constexpr int kGMonomials[7][3] = {{1, 0, 1}, {0, 1, 1}, {0, 0, 2}, {1, 0, 0},
                                    {0, 1, 0}, {0, 0, 1}, {0, 0, 0}};
-
-// The 8×15 epipolar system in the order [F11, F12, F21, F22, F13λ, F13, F23λ,
-// F23 | F31λ, F32λ, λ², F31, F32, λ, 1], G–J eliminated: the rows of G hold
-// g_1..g_8. False if the 8×8 block is singular.
-bool eliminate_epipolar(const Points2& x1, const Points2& x2, Eigen::Matrix<double, 8, 7>* G) {
-  Eigen::Matrix<double, 8, 15> A;
-  for (int i = 0; i < 8; ++i) {
-    const double a = x1[i](0), b = x1[i](1), c = x2[i](0), d = x2[i](1);
-    const double r1 = a * a + b * b, r2 = c * c + d * d;
-    A.row(i) << c * a, c * b, d * a, d * b, c * r1, c, d * r1, d, r2 * a, r2 * b, r1 * r2, a, b,
-        r1 + r2, 1.0;
-  }
-  const Eigen::FullPivLU<Eigen::Matrix<double, 8, 8>> lu(A.leftCols<8>());
-  if (lu.rank() < 8) return false;
-  *G = lu.solve(A.rightCols<7>());
-  return G->allFinite();
-}
 
 std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 8, 7>& G) {
   std::vector<Polynomial> g(8, Polynomial(space()));
@@ -61,23 +46,29 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
   return {lambda * f13 + g[4], lambda * f23 + g[6], poly::det3(F)};
 }
 
-int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x2,
-               RadialSolutions* out) {
+// Polishing iterations (Gauss-Newton on the original constraints) per solution.
+constexpr int kPolishIterations = 3;
+
+int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2,
+               bool polish, RadialSolutions* out) {
   out->clear();
   Eigen::Matrix<double, 8, 7> G;
-  if (!eliminate_epipolar(x1, x2, &G)) return 0;
+  QuarterTurns turns;
+  if (!eliminate_one_lambda<8>(x1, x2, &G, &turns)) return 0;
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
-  const poly::TemplateSolver solver(t, space());
   solver.solve(reduced_system(g), &xs);
   for (const Eigen::VectorXd& x : xs) {
     Eigen::Matrix3d F;
     F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
         -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), -g[7].evaluate(x.data()), x(0), x(1),
         1.0;
+    F = turns.undo(F);
     if (!F.allFinite()) continue;
-    out->push_back({canonical_matrix(F), x(2), x(2)});
+    double lambda = x(2);
+    if (polish) refine_one_lambda(x1, x2, false, kPolishIterations, &F, &lambda);
+    out->push_back({canonical_matrix(F), lambda, lambda});
   }
   return static_cast<int>(out->size());
 }
@@ -85,11 +76,18 @@ int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x
 }  // namespace
 
 int f_l_8pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::f_l_8pt::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
+  return solve_with(solver, x1, x2, true, out);
+}
+
+int f_l_8pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
+  return solve_with(solver, x1, x2, false, out);
 }
 
 int f_l_8pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::f_l_8pt_std::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::f_l_8pt_std::data(), space());
+  return solve_with(solver, x1, x2, true, out);
 }
 
 }  // namespace radialinit

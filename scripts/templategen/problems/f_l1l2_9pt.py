@@ -88,12 +88,14 @@ def permissible() -> list[tuple]:
 
 
 def variants() -> list[Variant]:
+    """The default first: the seed's template is the most stable (its P-only
+    rows give the basis selection room); the reduced ones are faster."""
     seed = seed_multipliers()
     return [
-        Variant("f_l1l2_9pt", seed, F31, 24, "selection", permissible(), reduce=True,
+        Variant("f_l1l2_9pt", seed, F31, 24, "selection", permissible(), reduce=False,
+                doc="the seed's expansion (§4.1.3), basis selected from P (§4.1.2)"),
+        Variant("f_l1l2_9pt_small", seed, F31, 24, "selection", permissible(), reduce=True,
                 doc="seed expansion reduced by greedy row removal, basis selected from P"),
         Variant("f_l1l2_9pt_std", seed, F31, 24, "standard", permissible(), reduce=True,
                 doc="seed expansion reduced by greedy row removal, fixed basis"),
-        Variant("f_l1l2_9pt_seed", seed, F31, 24, "selection", permissible(), reduce=False,
-                doc="the seed's expansion (§4.1.3), basis selected from P (§4.1.2)"),
     ]

@@ -1,0 +1,79 @@
+"""f_l1l2_9pt (seed §4.1) and its benchmark variants _small and _std.
+
+Instances come from off_axis.py (camera 1 tilted so that F33 ≠ 0; see there
+why synthetic.minimal_instances cannot be used for an F33 = 1 solver).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from off_axis import off_axis_instances
+from radialinit import solvers, synthetic
+from solver_metrics import closest_errors, quantiles
+
+VARIANTS = ["f_l1l2_9pt", "f_l1l2_9pt_small", "f_l1l2_9pt_std"]
+
+
+def errors(name, x1s, x2s, gts):
+    return closest_errors(*solvers.batch(name, x1s, x2s), gts)
+
+
+@pytest.fixture(scope="module")
+def wide_range():
+    return off_axis_instances(600, (-0.8, 0.1), (-0.8, 0.1), seed=1)
+
+
+@pytest.mark.parametrize("name", VARIANTS)
+def test_noise_free_accuracy(name, wide_range):
+    err = errors(name, *wide_range)
+    q = quantiles(err.log10_lambda)
+    fail = np.mean(err.log10_lambda > -6)
+    assert q["median"] <= -10, q
+    assert fail < (0.01 if name == "f_l1l2_9pt" else 0.2), fail
+    assert np.median(err.matrix) < 1e-9
+
+
+@pytest.mark.parametrize("lams", [(-0.2, -0.3), (-0.01, -0.7), (0.0, 0.0)])
+def test_seed_lambda_pairs(lams):
+    err = errors("f_l1l2_9pt", *off_axis_instances(200, *lams, seed=2))
+    assert quantiles(err.log10_lambda)["median"] <= -10
+    assert np.mean(err.log10_lambda > -6) < 0.03
+
+
+def test_noise_one_pixel():
+    err = errors("f_l1l2_9pt", *off_axis_instances(300, -0.2, -0.3, noise_px=1.0, seed=3))
+    assert np.median(err.abs_lambda) < 0.05
+
+
+def test_contract_and_batch_agree(wide_range):
+    x1s, x2s, _ = wide_range
+    counts, mats, lams = solvers.batch("f_l1l2_9pt", x1s[:30], x2s[:30])
+    assert np.all(counts <= 24) and np.all(counts % 2 == 0)  # complex roots come in pairs
+    for b in range(30):
+        sols = solvers.f_l1l2_9pt(x1s[b], x2s[b])
+        assert len(sols) == counts[b]
+        for k, s in enumerate(sols):
+            assert np.isfinite(s.F).all() and np.isclose(np.linalg.norm(s.F), 1.0)
+            assert s.F.flat[np.argmax(np.abs(s.F))] > 0
+            assert np.allclose(s.F, mats[b, k]) and np.allclose([s.lambda1, s.lambda2], lams[b, k])
+
+
+@pytest.mark.parametrize("name", VARIANTS)
+def test_degenerate_input_returns_finite(name):
+    rng = np.random.default_rng(4)
+    cases = [np.zeros((9, 2)), np.ones((9, 2)), np.repeat(rng.random((1, 2)), 9, axis=0),
+             np.c_[np.linspace(-1, 1, 9), np.zeros(9)]]
+    for x in cases:
+        for s in getattr(solvers, name)(x, rng.random((9, 2))) + getattr(solvers, name)(x, x):
+            assert np.isfinite(s.F).all() and np.isfinite([s.lambda1, s.lambda2]).all()
+
+
+def test_f33_zero_protocol_is_out_of_chart():
+    """On synthetic.minimal_instances (F33 = 0) the chart F33 = 1 has no finite
+    ground-truth solution: documented limitation, asserted so a change is noticed."""
+    x1s, x2s, gts = synthetic.minimal_instances(9, 20, lambda1=-0.2, lambda2=-0.3, seed=5)
+    assert max(abs(g.F[2, 2]) for g in gts) < 1e-12
+    err = closest_errors(*solvers.batch("f_l1l2_9pt", x1s, x2s), gts)
+    assert np.median(err.log10_lambda) > -6
