@@ -65,8 +65,19 @@ def _f9_instances(count, l1, l2, noise_px, seed):
     return off_axis_instances(count, l1, l2, noise_px=noise_px, seed=seed)
 
 
+def _single_lambda_instances(num_points):
+    """Off-axis instances with one shared λ (l2 = None: equal to l1)."""
+    return lambda count, l1, l2, noise_px, seed: off_axis_instances(
+        count, l1, l2, noise_px=noise_px, seed=seed, num_points=num_points)
+
+
 CONFIGS = [
     Config("f_l1l2_9pt", ["f_l1l2_9pt", "f_l1l2_9pt_small", "f_l1l2_9pt_std"], 24, _f9_instances),
+    Config("e_l_6pt", ["e_l_6pt", "e_l_6pt_unpolished", "e_l_6pt_std", "e_l_6pt_tuned", "e_l_6pt_seed"],
+           52, _single_lambda_instances(6), wide_lambda=((-0.8, 0.1), None),
+           noise_lambdas=((-0.3, -0.3),), essential=True),
+    Config("f_l_8pt", ["f_l_8pt", "f_l_8pt_unpolished", "f_l_8pt_std"], 16, _single_lambda_instances(8),
+           wide_lambda=((-0.8, 0.1), None), noise_lambdas=((-0.3, -0.3),)),
 ]
 
 
@@ -148,7 +159,7 @@ def plot_noise(cfg, noise_count, path):
             medians.append((l1, l2, s, float(np.median(e.abs_lambda))))
         for j in range(2):
             ax = axes[r, j]
-            ax.boxplot(per[j], labels=[f"{s:g}" for s in sigmas], sym="r+")
+            ax.boxplot(per[j], tick_labels=[f"{s:g}" for s in sigmas], sym="r+")
             ax.set(xlabel="noise σ [px]", ylabel=f"log10 rel. error of λ{j + 1}",
                    title=f"λ1 = {l1}, λ2 = {l2}")
     fig.suptitle(f"{cfg.variants[0]}: λ error vs noise ({noise_count} instances per level)")

@@ -30,8 +30,9 @@ import numpy as np
 import pycolmap
 
 from radialinit import _core, estimate_two_view
+from radialinit.division import distort
 from radialinit.solvers import SOLVERS, batch
-from radialinit.synthetic import make_two_view
+from radialinit.synthetic import TwoViewProblem, make_two_view, rotation_matrix
 
 log = logging.getLogger("bench_ransac")
 SIZE = (1000, 1000)
@@ -63,9 +64,41 @@ MODEL_OF = {"f_l_9pt": "f_l", "f_l_8pt": "f_l", "e_l_6pt": "e_l",
             "f_l1l2_16pt": "f_l1l2", "f_l1l2_12pt": "f_l1l2", "f_l1l2_9pt": "f_l1l2"}
 
 
+def off_axis_two_view(num_points, *, inlier_ratio, lambda1, lambda2, noise_px, seed, tilt=0.3):
+    """make_two_view with camera 1 turned by `tilt` rad about a random axis.
+
+    make_two_view points both principal axes at the cube centre, so the distortion
+    centres correspond and F33 = 0 exactly: the point at infinity of the chart
+    F33 = 1 that the Gröbner solvers (f_l1l2_9pt, f_l_8pt, e_l_6pt) use, where
+    they cannot find the true solution. Cameras that do not fixate one point
+    avoid it (as tests/off_axis.py does for minimal instances)."""
+    rng = np.random.default_rng(seed)
+    n_true = int(round(inlier_ratio * num_points))
+    base = make_two_view(3 * n_true + 50, lambda1=lambda1, lambda2=lambda2, image_size=SIZE, seed=rng)
+    R1 = rotation_matrix(rng.normal(size=3), tilt)
+    X1 = base.points3D @ R1.T
+    with np.errstate(invalid="ignore", divide="ignore"):
+        x1 = distort(X1[:, :2] / X1[:, 2:], lambda1)
+    ok = np.flatnonzero((X1[:, 2] > 0.1) & np.all(np.abs(x1) < 1.0, axis=1))[:n_true]
+    if len(ok) < n_true:
+        raise RuntimeError("tilted camera sees too few points; lower tilt")
+    s, c = base.normalization.scale, np.asarray(base.normalization.center)
+    n_false = num_points - n_true
+    x1_px = np.vstack([x1[ok] * s + c, rng.random((n_false, 2)) * SIZE])
+    x2_px = np.vstack([base.x2_px[ok], rng.random((n_false, 2)) * SIZE])
+    x1_px += rng.normal(scale=noise_px, size=x1_px.shape)
+    x2_px += rng.normal(scale=noise_px, size=x2_px.shape)
+    inliers = np.r_[np.ones(n_true, bool), np.zeros(n_false, bool)]
+    order = rng.permutation(num_points)
+    return TwoViewProblem(
+        x1_px=x1_px[order], x2_px=x2_px[order], inliers=inliers[order], image_size=SIZE, focal=base.focal,
+        lambda1_n=float(lambda1), lambda2_n=float(lambda2), R=base.R @ R1.T, t=base.t,
+        points3D=np.vstack([X1[ok], np.full((n_false, 3), np.nan)])[order], normalization=base.normalization)
+
+
 def make_data(lambdas, mismatch, run, table):
-    return make_two_view(1000, inlier_ratio=1.0 - mismatch, lambda1=lambdas[0], lambda2=lambdas[1],
-                         noise_px=SIGMA, image_size=SIZE, seed=[table, run, int(round(mismatch * 100))])
+    return off_axis_two_view(1000, inlier_ratio=1.0 - mismatch, lambda1=lambdas[0], lambda2=lambdas[1],
+                             noise_px=SIGMA, seed=[table, run, int(round(mismatch * 100))])
 
 
 def true_k1(p):
@@ -209,7 +242,7 @@ def accuracy_targets(args):
     (adaptive LO-RANSAC + refinement) pipeline."""
     errs, rec1, rec3, prec1, prec3, times, iters = [], [], [], [], [], [], []
     for run in range(args.runs):
-        p = make_two_view(1000, inlier_ratio=0.85, lambda1=-0.2, lambda2=-0.3, noise_px=SIGMA, seed=[7, run])
+        p = off_axis_two_view(1000, inlier_ratio=0.85, lambda1=-0.2, lambda2=-0.3, noise_px=SIGMA, seed=[7, run])
         s = p.normalization.scale
         d_true = _core.epipolar_distances(p.F, p.lambda1_n, p.lambda2_n, p.x1_n, p.x2_n, s, s)
         for tau, rec, prec in ((TAU, rec1, prec1), (3 * SIGMA, rec3, prec3)):
@@ -255,8 +288,8 @@ def kernel_voting_figures(args, out: Path):
             est = {nz: [] for nz in noises}
             for nz in noises:
                 for r in range(reps):
-                    p = make_two_view(1000, inlier_ratio=ratio, lambda1=lam[0], lambda2=lam[1], noise_px=nz,
-                                      seed=[hash(name) % 1000, ci, int(nz * 10), r])
+                    p = off_axis_two_view(1000, inlier_ratio=ratio, lambda1=lam[0], lambda2=lam[1], noise_px=nz,
+                                          seed=[int(name[-1]), ci, int(nz * 10), r])
                     kw = dict(focal1=p.focal) if SOLVERS[solver].essential else {}
                     res = estimate_two_view(p.x1_px, p.x2_px, SIZE, model=MODEL_OF[solver], solver=solver,
                                             method="kernel_voting", voting_samples=K, max_iterations=1,
@@ -280,7 +313,7 @@ def kernel_voting_figures(args, out: Path):
         plt.close(fig)
     # A vote density like the seed's Fig. 1 (right).
     solver = "f_l1l2_9pt" if "f_l1l2_9pt" in SOLVERS else "f_l1l2_12pt"
-    p = make_two_view(1000, inlier_ratio=0.9, lambda1=-0.6, lambda2=-0.05, noise_px=0.5, seed=42)
+    p = off_axis_two_view(1000, inlier_ratio=0.9, lambda1=-0.6, lambda2=-0.05, noise_px=0.5, seed=42)
     res = estimate_two_view(p.x1_px, p.x2_px, SIZE, solver=solver, method="kernel_voting", voting_samples=200)
     fig, ax = plt.subplots(figsize=(5, 4.5))
     g = res.vote_grid

@@ -45,7 +45,7 @@ def _draw(rng, spec) -> float:
 
 
 def off_axis_instances(count: int, lambda1, lambda2, noise_px: float = 0.0, seed: int = 0,
-                       tilt: float = 0.3, num_points: int = 9):
+                       tilt: float = 0.5, num_points: int = 9):
     """``(x1s, x2s, gts)`` like ``synthetic.minimal_instances(num_points, ...)``
     (normalized coordinates) with camera 1 turned by `tilt` rad about a random
     axis; gts carry ``F, lambda1_n, lambda2_n`` as solver_metrics reads them

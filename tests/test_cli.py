@@ -107,6 +107,35 @@ def test_given_database_is_copied_not_changed(short_run, tmp_path):
     assert json.loads((tmp_path / "out" / "summary.json").read_text())["num_registered_images"] == 3
 
 
+def test_per_image_cameras_use_two_lambdas(short_run, tmp_path):
+    _, images, _, _ = short_run
+    res = _run("reconstruct", images, tmp_path / "out", "--camera-mode", "per-image", "--threads", "2", "--quiet")
+    assert res.returncode == 0, res.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert len(summary["cameras"]) == 3 and summary["init"]["model"] == "f_l1l2"
+    assert summary["num_registered_images"] == 3
+    # Division fit of the lens: lambda_n = -0.3834 (320 / 294.56)^2 = -0.4525.
+    for key in ("lambda1_n", "lambda2_n"):
+        assert summary["init"][key] == pytest.approx(-0.4525, abs=0.08)
+
+
+def test_compare_writes_the_report(short_run, tmp_path):
+    _, images, _, _ = short_run
+    out = tmp_path / "cmp"
+    res = _run("compare", images, out, "--ground-truth", COURTYARD / "ground_truth", "--threads", "2", "--quiet")
+    assert res.returncode == 0, res.stderr
+    report = json.loads((out / "report.json").read_text())
+    assert set(report["methods"]) == {"radial", "colmap", "colmap-division"}
+    ours = report["methods"]["radial"]
+    assert ours["ray_angle_error_deg_mean"] < 0.3 and ours["num_registered_images"] == 3
+    page = (out / "report.html").read_text()
+    assert "<table>" in page and page.count("data:image/png;base64,") == 3
+    for name in report["methods"]:
+        assert (out / name / "summary.json").is_file()
+    res = _run("compare", images, tmp_path / "cmp2", "--ground-truth", tmp_path / "nowhere", "--quiet")
+    assert "is not a COLMAP model folder" in _one_line_error(res)
+
+
 def _noise_images(folder: Path, sizes):
     folder.mkdir(parents=True, exist_ok=True)
     for i, (w, h) in enumerate(sizes):

@@ -367,7 +367,7 @@ def test_end_to_end_outputs_on_disk(courtyard_report):
     out, rep = courtyard_report
     assert not (out / ci.INCOMPLETE_MARKER).exists() and not (out / ci.STAGING_DIR).exists()
     assert json.loads((out / "report.json").read_text())["methods"].keys() == rep["methods"].keys()
-    assert (out / "report.html").read_text().count("data:image/png;base64,") >= 2
+    assert (out / "report.html").read_text().count("data:image/png;base64,") == 3  # density, preview, centres
     for name in ci.INIT_METHODS:
         summary = json.loads((out / name / "summary.json").read_text())
         for key in ("num_images", "num_registered_images", "num_points3D", "mean_reprojection_error_px",

@@ -1,7 +1,6 @@
 """Metrics, ground-truth errors and the HTML report, on small synthetic models."""
 
 import json
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -9,8 +8,6 @@ import pycolmap
 import pytest
 
 from radialinit import report
-
-EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
 
 
 def _synthetic(seed=0, num_frames=5):

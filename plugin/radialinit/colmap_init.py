@@ -175,13 +175,10 @@ def check_images(image_dir, names, camera_mode: str) -> dict[str, tuple[int, int
 # ------------------------------------------------------- features, matches
 
 
-def _ransac_options(seed: int, max_error: float = 4.0) -> pycolmap.RANSACOptions:
-    return pycolmap.RANSACOptions(max_error=max_error, random_seed=seed)
-
-
 def two_view_geometry_options(seed: int) -> pycolmap.TwoViewGeometryOptions:
+    """COLMAP's verification defaults with a seeded RANSAC."""
     opts = pycolmap.TwoViewGeometryOptions()
-    opts.ransac = _ransac_options(seed)
+    opts.ransac.random_seed = seed
     return opts
 
 
@@ -442,10 +439,11 @@ def estimate_pair(
     seed: int = 0,
 ) -> InitialPair | None:
     """Our robust two-view estimate on one pair's putative matches, or None if
-    it finds nothing trustworthy. One shared camera: F + shared λ (``f_l``);
-    two cameras: F + λ1 + λ2 (``f_l1l2``); a focal prior and one camera:
-    E + λ (``e_l``). Without a prior the focal length comes from F
-    (shared-focal assumption, principal point at the image centre)."""
+    it finds nothing trustworthy. One shared camera: F + shared λ (``f_l``),
+    or E + λ (``e_l``) with a focal prior; two cameras: F + λ1 + λ2
+    (``f_l1l2``, with the prior's pose if given). Without a prior the focal
+    length comes from F (shared-focal assumption, principal point at the image
+    centre) and must lie in (0.2 s, 10 s)."""
     from radialinit.two_view import estimate_two_view, focal_from_F
 
     if focal_prior is not None:
@@ -755,6 +753,7 @@ class MethodResult:
     models: list
     init_info: dict
     runtime_s: float
+    density: dict | None = None  # kernel-voting density of λ on our initial pair
 
 
 def map_database(database, image_dir, opts: ReconstructOptions, cancellation_token=None) -> MethodResult:
@@ -770,8 +769,8 @@ def map_database(database, image_dir, opts: ReconstructOptions, cancellation_tok
         with _step(f"incremental mapping ({opts.init})", {}):
             models = colmap_mapping(database, pipeline_options(opts, image_dir), opts.show_progress)
         return MethodResult(opts.init, models, {"method": opts.init, "fallback": None}, time.perf_counter() - t0)
-    models, info = _radial_mapping(database, image_dir, opts, cancellation_token)
-    return MethodResult("radial", models, info, time.perf_counter() - t0)
+    models, info, density = _radial_mapping(database, image_dir, opts, cancellation_token)
+    return MethodResult("radial", models, info, time.perf_counter() - t0, density)
 
 
 def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_token):
@@ -807,7 +806,7 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
         for rec in models:
             refine_globally(rec, opts.refine_principal_point, opts.num_threads)
     info["fallback"] = None
-    return models, info
+    return models, info, init.density
 
 
 def _fallback(database, image_dir, opts: ReconstructOptions, info: dict, reason: str, cameras_written=True):
@@ -816,7 +815,7 @@ def _fallback(database, image_dir, opts: ReconstructOptions, info: dict, reason:
         set_camera_model(database, "SIMPLE_DIVISION")
         reverify_pairs(database, opts.num_threads, opts.seed)
     info["fallback"] = reason
-    return colmap_mapping(database, pipeline_options(opts, image_dir), opts.show_progress), info
+    return colmap_mapping(database, pipeline_options(opts, image_dir), opts.show_progress), info, None
 
 
 def summarize(result: MethodResult, num_images: int, runtime_s: float) -> dict:
@@ -907,7 +906,7 @@ def compare(image_dir, output_dir, options: ReconstructOptions | None = None, gr
             result = map_database(sub / "database.db", image_dir, replace(opts, init=init), cancellation_token)
             summary = write_result(sub, result, len(names), features_s + result.runtime_s)
             summary["features_runtime_s"] = features_s
-            methods[init] = (result.models, summary, result.init_info.get("density"))
+            methods[init] = (result.models, summary, result.density)
         report = write_report(stage, image_dir, methods, gt)
     return report
 

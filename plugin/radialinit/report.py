@@ -30,9 +30,11 @@ __all__ = [
     "camera_dict",
     "similarity_from_poses",
     "pose_errors",
+    "image_circle_grid",
     "ray_angle_errors_deg",
     "calibration_errors",
     "ground_truth_errors",
+    "undistorted_preview",
     "write_report",
 ]
 
@@ -256,27 +258,28 @@ def _density_plot(density: dict) -> str:
 
 
 def _centres_plot(errors: dict) -> str:
+    """Camera centres in the plane of the two main directions of the true path."""
     fig, ax = _figure(5.5, 4.5)
-    any_points = False
-    true_done = False
+    axes = None
     for k, (name, e) in enumerate(errors.items()):
         if "aligned_centres" not in e:
             continue
         names = sorted(e["aligned_centres"])
-        if not true_done:
-            t = np.array([e["true_centres"][n] for n in names])
-            ax.plot(t[:, 0], t[:, 2], "k-o", ms=4, lw=1, label="ground truth")
-            true_done = True
-        a = np.array([e["aligned_centres"][n] for n in names])
-        ax.plot(a[:, 0], a[:, 2], "x--", ms=6, lw=1, label=name, color=f"C{k}")
-        any_points = True
-    if not any_points:
+        t = np.array([e["true_centres"][n] for n in names])
+        if axes is None:
+            mean = t.mean(0)
+            axes = np.linalg.svd(t - mean)[2][:2].T
+            p = (t - mean) @ axes
+            ax.plot(p[:, 0], p[:, 1], "k-o", ms=4, lw=1, label="ground truth")
+        a = (np.array([e["aligned_centres"][n] for n in names]) - mean) @ axes
+        ax.plot(a[:, 0], a[:, 1], "x--", ms=6, lw=1, label=name, color=f"C{k}")
+    if axes is None:
         return ""
-    ax.set_xlabel("x")
-    ax.set_ylabel("z")
+    ax.set_xlabel("first principal direction of the true path")
+    ax.set_ylabel("second principal direction")
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(fontsize=8)
-    ax.set_title("Camera centres (aligned to ground truth), top view")
+    ax.set_title("Camera centres, aligned to the ground truth")
     return _png(fig)
 
 

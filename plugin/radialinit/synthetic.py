@@ -8,9 +8,9 @@
 
 Geometry (fixed so that instances are comparable, randomised so that they are
 not all alike): camera 1 at the origin looking along +z; the cube of side
-``cube_side`` centred at distance ``cube_distance``; camera 2 displaced by
-``baseline`` in a random direction and rotated to look at the cube centre,
-with a random roll. The focal length defaults to ``s = max(w, h) / 2`` pixels
+``cube_side`` centred at distance ``cube_distance``, 6-20° off camera 1's
+axis; camera 2 displaced by ``baseline`` in a random direction and rotated to
+look at a random point of the cube's central half, with a random roll. The focal length defaults to ``s = max(w, h) / 2`` pixels
 (normalized focal 1, a 90° undistorted field of view across the image width),
 so that with λ < 0 the visible field is wider than 90°.
 """
@@ -160,10 +160,15 @@ def make_two_view(
     focal = s if focal is None else float(focal)
     half = np.array([w, h]) / (2.0 * s)  # image half-extent in normalized units
 
-    cube_center = np.array([0.0, 0.0, cube_distance])
+    # Neither camera fixates the cube centre: if both optical axes met in a
+    # point, the two distortion centres would correspond and F33 = 0 exactly,
+    # the chart singularity of the seed's F33 = 1 solvers.
+    tilt_axis = np.r_[rng.normal(size=2), 0.0]
+    cube_center = rotation_matrix(tilt_axis, rng.uniform(0.1, 0.35)) @ np.array([0.0, 0.0, cube_distance])
     direction = rng.normal(size=3) * np.array([1.0, 1.0, 0.3])
     C2 = baseline * direction / np.linalg.norm(direction)
-    R = _look_at(C2, cube_center, rng.uniform(-0.2, 0.2))
+    target = cube_center + 0.5 * cube_side * (rng.random(3) - 0.5)
+    R = _look_at(C2, target, rng.uniform(-0.2, 0.2))
     t = -R @ C2
 
     n_true = int(round(inlier_ratio * num_points))

@@ -39,7 +39,8 @@ class Variant:
     """One template to emit. ``multipliers[i]`` lists the monomials equation i is
     multiplied by; ``basis='selection'`` picks the basis from ``permissible`` at run
     time, ``basis='standard'`` fixes it to the grevlex standard monomials.
-    ``reduce`` greedily drops rows the rank condition does not need."""
+    ``reduce`` greedily drops rows the rank condition does not need;
+    ``sparse_order`` eliminates the E columns sparsest first (less LU fill-in)."""
 
     name: str
     multipliers: list
@@ -49,6 +50,7 @@ class Variant:
     permissible: list | None = None
     reduce: bool = False
     doc: str = ""
+    sparse_order: bool = False
 
 
 @dataclass
@@ -155,6 +157,19 @@ def condition_holds(eqs, rows, E, R, P, dim) -> bool:
 
 def _blocks(columns: list, num_e: int, num_r: int):
     return columns[:num_e], columns[num_e:num_e + num_r], columns[num_e + num_r:]
+
+
+def sparsest_first(eqs, rows, E) -> list:
+    """E columns by increasing number of rows holding them (ties: grevlex): the
+    order of elimination within E is free, and eliminating the sparsest columns
+    first keeps the fill-in of the LU low."""
+    count: dict = {}
+    for i, m in rows:
+        for e in eqs[i].terms:
+            mm = mul_exps(m, e)
+            count[mm] = count.get(mm, 0) + 1
+    rank = {m: k for k, m in enumerate(E)}
+    return sorted(E, key=lambda m: (count.get(m, 0), rank[m]))
 
 
 def prune_columns(eqs, rows, E, R, P) -> list:
@@ -276,7 +291,7 @@ def build(variant: Variant, eqs: list[Poly]) -> Template:
             raise ArithmeticError(f"{variant.name}: the fixed basis fails the rank condition")
     if variant.reduce:
         rows = reduce_rows(eqs, rows, E, R, P, variant.dim)
-    E = prune_columns(eqs, rows, E, R, P)
+    E = prune_columns(eqs, rows, sparsest_first(eqs, rows, E) if variant.sparse_order else E, R, P)
     t = Template(nvars=t.nvars, action_variable=variant.action_variable, dim=variant.dim,
                  equation_supports=[eq.support for eq in eqs], rows=sort_rows(eqs, rows),
                  columns=E + R + P, num_e=len(E), num_r=len(R), num_p=len(P),

@@ -4,11 +4,12 @@
 // written by scripts/gen_templates.py) describing an EliminationTemplate.
 //
 // solve(): fill the template C (rows = equation × multiplier, columns
-// ordered E | R | P); one LU with partial pivoting on the E and R columns
-// (seed eq 5); X_R = -U_R2^{-1} C_R2 X_P (eq 8); with basis selection, a
-// column-pivoted QR of the P-only rows picks the basis among P and expresses
-// the other P monomials in it; the action matrix of the action variable x_a;
-// its eigenvectors are the basis monomials at the solutions.
+// ordered E | R | P, the E columns sparsest first); one LU with (threshold)
+// partial pivoting and sparse row updates on the E and R columns (seed eq 5);
+// X_R = -U_R2^{-1} C_R2 X_P (eq 8); with basis selection, a column-pivoted
+// QR of the P-only rows picks the basis among P and expresses the other P
+// monomials in it; the action matrix of the action variable x_a; its
+// eigenvectors are the basis monomials at the solutions.
 #pragma once
 
 #include <Eigen/Dense>

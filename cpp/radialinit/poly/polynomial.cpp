@@ -30,6 +30,10 @@ MonomialSpace::MonomialSpace(int nvars, int max_degree) : nvars_(nvars), max_deg
   std::vector<int> cur(nvars, 0);
   for (int d = 0; d <= max_degree; ++d) append_degree(nvars, d, &cur, 0, &exponents_);
   const int m = static_cast<int>(exponents_.size()) / nvars;
+  int codes = 1;
+  for (int v = 0; v < nvars; ++v) codes *= max_degree + 1;
+  lookup_.assign(codes, -1);
+  for (int i = 0; i < m; ++i) lookup_[code(exponents(i))] = i;
   degree_.resize(m);
   for (int i = 0; i < m; ++i) {
     int s = 0;
@@ -46,18 +50,20 @@ MonomialSpace::MonomialSpace(int nvars, int max_degree) : nvars_(nvars), max_deg
     }
 }
 
+int MonomialSpace::code(const int* exps) const {
+  int c = 0;
+  for (int v = nvars_ - 1; v >= 0; --v) c = c * (max_degree_ + 1) + exps[v];
+  return c;
+}
+
 int MonomialSpace::index(const int* exps) const {
-  // Linear search per degree block is fast enough (called at set-up only).
   int d = 0;
-  for (int v = 0; v < nvars_; ++v) d += exps[v];
-  if (d > max_degree_) throw std::domain_error("monomial degree exceeds the space");
-  for (int i = 0; i < size(); ++i) {
-    if (degree_[i] != d) continue;
-    bool same = true;
-    for (int v = 0; v < nvars_ && same; ++v) same = exponents(i)[v] == exps[v];
-    if (same) return i;
+  for (int v = 0; v < nvars_; ++v) {
+    if (exps[v] < 0) throw std::domain_error("negative exponent");
+    d += exps[v];
   }
-  throw std::logic_error("monomial not found");
+  if (d > max_degree_) throw std::domain_error("monomial degree exceeds the space");
+  return lookup_[code(exps)];
 }
 
 int MonomialSpace::variable(int v) const {
@@ -79,13 +85,19 @@ Polynomial Polynomial::variable(const MonomialSpace& space, int v) {
 }
 
 double Polynomial::evaluate(const double* x) const {
+  const int n = space_->nvars(), D = space_->max_degree();
+  double powers[16 * 16];
+  if (n > 16 || D > 15) throw std::length_error("Polynomial::evaluate: space too large");
+  for (int v = 0; v < n; ++v) {
+    powers[v * 16] = 1.0;
+    for (int k = 1; k <= D; ++k) powers[v * 16 + k] = powers[v * 16 + k - 1] * x[v];
+  }
   double sum = 0.0;
   for (int i = 0; i < space_->size(); ++i) {
     if (c_[i] == 0.0) continue;
     double term = c_[i];
     const int* e = space_->exponents(i);
-    for (int v = 0; v < space_->nvars(); ++v)
-      for (int k = 0; k < e[v]; ++k) term *= x[v];
+    for (int v = 0; v < n; ++v) term *= powers[v * 16 + e[v]];
     sum += term;
   }
   return sum;
@@ -129,29 +141,71 @@ Polynomial operator*(const Polynomial& a, const Polynomial& b) {
   const MonomialSpace& s = a.space();
   Polynomial out(s);
   const int m = s.size();
+  int nb = 0;
+  int bi[512];
+  double bv[512];
+  for (int j = 0; j < m; ++j)
+    if (b.c_[j] != 0.0) {
+      if (nb == 512) throw std::length_error("polynomial too dense for operator*");
+      bi[nb] = j;
+      bv[nb++] = b.c_[j];
+    }
   for (int i = 0; i < m; ++i) {
-    if (a.c_[i] == 0.0) continue;
-    for (int j = 0; j < m; ++j) {
-      if (b.c_[j] == 0.0) continue;
-      const int k = s.product(i, j);
+    const double ai = a.c_[i];
+    if (ai == 0.0) continue;
+    for (int q = 0; q < nb; ++q) {
+      const int k = s.product(i, bi[q]);
       if (k < 0) throw std::domain_error("polynomial product exceeds the monomial space");
-      out.c_[k] += a.c_[i] * b.c_[j];
+      out.c_[k] += ai * bv[q];
     }
   }
   return out;
 }
 
-NewtonPolisher::NewtonPolisher(const std::vector<Polynomial>& eqs) : eqs_(eqs) {
+NewtonPolisher::NewtonPolisher(const std::vector<Polynomial>& eqs) : space_(eqs.at(0).space()) {
   const int n = static_cast<int>(eqs.size());
-  if (n == 0 || eqs[0].space().nvars() != n) throw std::invalid_argument("NewtonPolisher: not square");
-  for (const Polynomial& f : eqs)
-    for (int v = 0; v < n; ++v) jacobian_.push_back(f.derivative(v));
+  if (space_.nvars() != n) throw std::invalid_argument("NewtonPolisher: not square");
+  if (space_.max_degree() > 15) throw std::length_error("NewtonPolisher: degree too high");
+  for (const Polynomial& f : eqs) {
+    eqs_.push_back(terms_of(f));
+    for (int v = 0; v < n; ++v) jacobian_.push_back(terms_of(f.derivative(v)));
+  }
+}
+
+NewtonPolisher::Terms NewtonPolisher::terms_of(const Polynomial& p) {
+  Terms t;
+  for (int i = 0; i < p.space().size(); ++i)
+    if (p[i] != 0.0) {
+      t.monomial.push_back(i);
+      t.coefficient.push_back(p[i]);
+    }
+  return t;
+}
+
+void NewtonPolisher::powers(const double* x, double* out) const {
+  for (int v = 0; v < space_.nvars(); ++v) {
+    out[v * 16] = 1.0;
+    for (int k = 1; k <= space_.max_degree(); ++k) out[v * 16 + k] = out[v * 16 + k - 1] * x[v];
+  }
+}
+
+double NewtonPolisher::evaluate(const Terms& t, const double* pw) const {
+  double sum = 0.0;
+  for (size_t q = 0; q < t.monomial.size(); ++q) {
+    double term = t.coefficient[q];
+    const int* e = space_.exponents(t.monomial[q]);
+    for (int v = 0; v < space_.nvars(); ++v) term *= pw[v * 16 + e[v]];
+    sum += term;
+  }
+  return sum;
 }
 
 double NewtonPolisher::residual(const double* x, double* r) const {
+  std::vector<double> pw(16 * space_.nvars());
+  powers(x, pw.data());
   double s = 0.0;
   for (size_t i = 0; i < eqs_.size(); ++i) {
-    r[i] = eqs_[i].evaluate(x);
+    r[i] = evaluate(eqs_[i], pw.data());
     s += r[i] * r[i];
   }
   return s;
@@ -160,18 +214,22 @@ double NewtonPolisher::residual(const double* x, double* r) const {
 void NewtonPolisher::polish(double* x, int iterations) const {
   const int n = static_cast<int>(eqs_.size());
   Eigen::VectorXd r(n), rn(n), xv = Eigen::Map<Eigen::VectorXd>(x, n);
+  std::vector<double> pw(16 * n);
   double res = residual(xv.data(), r.data());
   Eigen::MatrixXd J(n, n);
   for (int it = 0; it < iterations && res > 0.0; ++it) {
+    powers(xv.data(), pw.data());
     for (int i = 0; i < n; ++i)
-      for (int v = 0; v < n; ++v) J(i, v) = jacobian_[static_cast<size_t>(i) * n + v].evaluate(xv.data());
-    const Eigen::VectorXd next = xv - J.partialPivLu().solve(r);
+      for (int v = 0; v < n; ++v) J(i, v) = evaluate(jacobian_[static_cast<size_t>(i) * n + v], pw.data());
+    const Eigen::VectorXd step = J.partialPivLu().solve(r);
+    const Eigen::VectorXd next = xv - step;
     if (!next.allFinite()) break;
     const double res_next = residual(next.data(), rn.data());
     if (!(res_next < res)) break;
     xv = next;
     r = rn;
     res = res_next;
+    if (step.norm() <= 1e-15 * (1.0 + xv.norm())) break;
   }
   Eigen::Map<Eigen::VectorXd>(x, n) = xv;
 }

@@ -20,7 +20,7 @@ class MonomialSpace {
   int size() const { return static_cast<int>(degree_.size()); }
   int degree(int i) const { return degree_[i]; }
   const int* exponents(int i) const { return &exponents_[static_cast<size_t>(i) * nvars_]; }
-  // Index of the monomial with these exponents (throws if degree > max_degree).
+  // Index of the monomial with these exponents (throws if degree > max_degree). O(1).
   int index(const int* exps) const;
   // Index of the product of monomials i and j, -1 if its degree exceeds max_degree.
   int product(int i, int j) const { return product_[static_cast<size_t>(i) * size() + j]; }
@@ -28,8 +28,9 @@ class MonomialSpace {
   int one() const { return 0; }
 
  private:
+  int code(const int* exps) const;  // mixed-radix code of an exponent vector
   int nvars_, max_degree_;
-  std::vector<int> exponents_, degree_, product_;
+  std::vector<int> exponents_, degree_, product_, lookup_;  // lookup_: code -> index
 };
 
 class Polynomial {
@@ -71,9 +72,17 @@ class NewtonPolisher {
   void polish(double* x, int iterations) const;
 
  private:
+  struct Terms {  // a polynomial as its nonzero terms, for fast evaluation
+    std::vector<int> monomial;
+    std::vector<double> coefficient;
+  };
+  static Terms terms_of(const Polynomial& p);
+  double evaluate(const Terms& t, const double* powers) const;
+  void powers(const double* x, double* out) const;
   double residual(const double* x, double* r) const;
-  const std::vector<Polynomial>& eqs_;
-  std::vector<Polynomial> jacobian_;  // row-major n x n
+
+  const MonomialSpace& space_;
+  std::vector<Terms> eqs_, jacobian_;  // jacobian_ row-major n x n
 };
 
 // Determinant of a 3x3 matrix of polynomials (row-major m[0..8]).

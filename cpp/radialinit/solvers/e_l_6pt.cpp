@@ -63,8 +63,10 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
   const Polynomial trace = EEt[0] + EEt[4] + EEt[8];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      out.push_back(2.0 * (EEt[3 * i] * E[j] + EEt[3 * i + 1] * E[3 + j] + EEt[3 * i + 2] * E[6 + j]) -
-                    trace * E[3 * i + j]);
+      // The sparse factor (an entry of E, at most 9 terms) first: Polynomial
+      // products loop over the left factor's nonzero terms.
+      out.push_back(2.0 * (E[j] * EEt[3 * i] + E[3 + j] * EEt[3 * i + 1] + E[6 + j] * EEt[3 * i + 2]) -
+                    E[3 * i + j] * trace);
   return out;
 }
 

@@ -46,9 +46,14 @@ bool eliminate_epipolar(const Points2& x1, const Points2& x2, Eigen::Matrix<doub
 }
 
 std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 9, 7>& G) {
+  static const std::vector<int> index = [] {
+    std::vector<int> idx;
+    for (const auto& m : kGMonomials) idx.push_back(space().index(m));
+    return idx;
+  }();
   std::vector<Polynomial> g(9, Polynomial(space()));
   for (int i = 0; i < 9; ++i)
-    for (int k = 0; k < 7; ++k) g[i][space().index(kGMonomials[k])] = G(i, k);
+    for (int k = 0; k < 7; ++k) g[i][index[k]] = G(i, k);
   return g;
 }
 
@@ -68,7 +73,7 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
   return eqs;
 }
 
-int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x2,
+int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2,
                RadialSolutions* out) {
   out->clear();
   Eigen::Matrix<double, 9, 7> G;
@@ -76,12 +81,11 @@ int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
-  const poly::TemplateSolver solver(t, space());
   const std::vector<Polynomial> eqs = reduced_system(g);
   solver.solve(eqs, &xs);
   const poly::NewtonPolisher newton(eqs);
   for (Eigen::VectorXd& x : xs) {
-    newton.polish(x.data(), 5);
+    newton.polish(x.data(), 4);
     // Eq 13: back-substitution of the eliminated entries.
     Eigen::Matrix3d F;
     F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
@@ -96,15 +100,18 @@ int solve_with(const EliminationTemplate& t, const Points2& x1, const Points2& x
 }  // namespace
 
 int f_l1l2_9pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::f_l1l2_9pt::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt::data(), space());
+  return solve_with(solver, x1, x2, out);
 }
 
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::f_l1l2_9pt_std::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_std::data(), space());
+  return solve_with(solver, x1, x2, out);
 }
 
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(templates::f_l1l2_9pt_small::data(), x1, x2, out);
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_small::data(), space());
+  return solve_with(solver, x1, x2, out);
 }
 
 }  // namespace radialinit

@@ -33,20 +33,21 @@ struct QuarterTurns {
 template <int K>
 bool eliminate_one_lambda(const Points2& x1, const Points2& x2, Eigen::Matrix<double, K, 15 - K>* G,
                           QuarterTurns* turns) {
-  Eigen::Matrix<double, K, 15> best;
+  // A half turn of either image only flips the signs of leading columns, which
+  // leaves the conditioning alone: one or no quarter turn per image suffices.
+  Eigen::FullPivLU<Eigen::Matrix<double, K, K>> lu, best_lu;
+  Eigen::Matrix<double, K, 15> A, best;
   double best_rcond = 0.0;
-  for (int k1 = 0; k1 < 4; ++k1)
-    for (int k2 = 0; k2 < 4; ++k2) {
+  for (int k1 = 0; k1 < 2; ++k1)
+    for (int k2 = 0; k2 < 2; ++k2) {
       const QuarterTurns q{k1, k2};
-      Eigen::Matrix<double, K, 15> A;
       for (int i = 0; i < K; ++i) A.row(i) = one_lambda_epipolar_row(q.turn1(x1[i]), q.turn2(x2[i]));
-      const Eigen::JacobiSVD<Eigen::Matrix<double, K, K>> svd(A.template leftCols<K>());
-      const auto& s = svd.singularValues();
-      const double rcond = s(0) > 0.0 ? s(K - 1) / s(0) : 0.0;
-      if (rcond > best_rcond) best_rcond = rcond, best = A, *turns = q;
+      lu.compute(A.template leftCols<K>());
+      const double rcond = lu.rcond();
+      if (rcond > best_rcond) best_rcond = rcond, best = A, best_lu = lu, *turns = q;
     }
   if (!(best_rcond > 1e-14)) return false;
-  *G = best.template leftCols<K>().fullPivLu().solve(best.template rightCols<15 - K>());
+  *G = best_lu.solve(best.template rightCols<15 - K>());
   return G->allFinite();
 }
 

@@ -1,11 +1,12 @@
 """E + λ from 6 points (seed §4.2), in the project convention u2ᵀ E u1 = 0 with
 u_i = (x_i, y_i, 1 + λ r_i²) on calibrated coordinates and E33 = 1.
 
-Expanding u2ᵀ E u1 gives 15 monomials. Ordered as the seed's §4.2.1 vector,
-transposed to our convention (E13, E23 pair with r1² of image 1, E31, E32
-with r2² of image 2, λ² with r1² r2²):
+Expanding u2ᵀ E u1 gives 15 monomials (E13, E23 pair with r1² of image 1,
+E31, E32 with r2² of image 2, λ² with r1² r2²). The seed's §4.2.1 vector,
+transposed to our convention, with E23 moved next to E23·λ (the order the
+C++ solvers share with f_l_8pt; the g_i do not depend on it):
 
-  X = [E11, E12, E21, E22, E13·λ, E13, E23·λ, E31·λ, E32·λ, λ², E23, E31, E32, λ, 1]
+  X = [E11, E12, E21, E22, E13·λ, E13, E23·λ, E23, E31·λ, E32·λ, λ², E31, E32, λ, 1]
 
 Gauss–Jordan elimination of the 6×15 system leaves rows LT_i + g_i = 0 (eq 18)
 with g_i linear in the last 9 monomials (degree ≤ 2 in x = (E23, E31, E32, λ)).
@@ -38,7 +39,7 @@ VARIABLES = ("E23", "E31", "E32", "lambda")
 NVARS = 4
 E23, E31, E32, LAM = range(NVARS)
 # exponents of the 9 trailing monomials of X, the support of every g_i
-G_MONOMIALS = [(1, 0, 0, 1), (0, 1, 0, 1), (0, 0, 1, 1), (0, 0, 0, 2), (1, 0, 0, 0),
+G_MONOMIALS = [(1, 0, 0, 1), (1, 0, 0, 0), (0, 1, 0, 1), (0, 0, 1, 1), (0, 0, 0, 2),
                (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1), (0, 0, 0, 0)]
 
 
@@ -48,8 +49,8 @@ def epipolar_rows(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     c, d = x2[:, 0], x2[:, 1]
     r1, r2 = a * a + b * b, c * c + d * d
     one = np.ones_like(a)
-    return np.stack([c * a, c * b, d * a, d * b, c * r1, c, d * r1, r2 * a, r2 * b,
-                     r1 * r2, d, a, b, r1 + r2, one], axis=1)
+    return np.stack([c * a, c * b, d * a, d * b, c * r1, c, d * r1, d, r2 * a, r2 * b,
+                     r1 * r2, a, b, r1 + r2, one], axis=1)
 
 
 def essential_matrix(g: list[Poly], x: list[Poly]) -> list[list[Poly]]:
@@ -106,12 +107,16 @@ def permissible() -> list[tuple]:
 def variants() -> list[Variant]:
     seed = seed_multipliers()
     return [
-        Variant("e_l_6pt", seed, LAM, 52, "selection", permissible(), reduce=True,
+        Variant("e_l_6pt", seed, LAM, 52, "selection", permissible(),
+                reduce=True, sparse_order=True,
                 doc="seed expansion reduced by greedy row removal, basis selected from P, action λ"),
-        Variant("e_l_6pt_std", seed, LAM, 52, "standard", permissible(), reduce=True,
+        Variant("e_l_6pt_std", seed, LAM, 52, "standard", permissible(),
+                reduce=True, sparse_order=True,
                 doc="seed expansion reduced by greedy row removal, fixed basis, action λ"),
         Variant("e_l_6pt_tuned", tuned_multipliers(), E31, 52, "selection", permissible(),
+                sparse_order=True,
                 doc="the seed's expansion with per-variable degree caps (§4.2.2 fine tuning)"),
         Variant("e_l_6pt_seed", seed, E31, 52, "selection", permissible(),
+                sparse_order=True,
                 doc="the seed's expansion to degree eight (§4.2.2), basis selected from P"),
     ]

@@ -93,9 +93,10 @@ def variants() -> list[Variant]:
     seed = seed_multipliers()
     return [
         Variant("f_l1l2_9pt", seed, F31, 24, "selection", permissible(), reduce=False,
-                doc="the seed's expansion (§4.1.3), basis selected from P (§4.1.2)"),
+                doc="the seed's expansion (§4.1.3), basis selected from P (§4.1.2)", sparse_order=True),
         Variant("f_l1l2_9pt_small", seed, F31, 24, "selection", permissible(), reduce=True,
-                doc="seed expansion reduced by greedy row removal, basis selected from P"),
+                doc="seed expansion reduced by greedy row removal, basis selected from P",
+                sparse_order=True),
         Variant("f_l1l2_9pt_std", seed, F31, 24, "standard", permissible(), reduce=True,
-                doc="seed expansion reduced by greedy row removal, fixed basis"),
+                doc="seed expansion reduced by greedy row removal, fixed basis", sparse_order=True),
     ]

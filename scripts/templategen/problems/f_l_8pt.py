@@ -80,8 +80,10 @@ def permissible() -> list[tuple]:
 def variants() -> list[Variant]:
     full = multipliers()
     return [
-        Variant("f_l_8pt", full, LAM, 16, "selection", permissible(), reduce=True,
+        Variant("f_l_8pt", full, LAM, 16, "selection", permissible(),
+                reduce=True, sparse_order=True,
                 doc="degree-7 expansion reduced by greedy row removal, basis selected from P"),
-        Variant("f_l_8pt_std", full, LAM, 16, "standard", permissible(), reduce=True,
+        Variant("f_l_8pt_std", full, LAM, 16, "standard", permissible(),
+                reduce=True, sparse_order=True,
                 doc="degree-7 expansion reduced by greedy row removal, fixed basis"),
     ]

@@ -1,0 +1,68 @@
+"""e_l_6pt (seed §4.2): E + λ from 6 points, and its benchmark variants.
+The checks and the instances are in single_lambda_checks.py; measured values
+(noise-free, off-axis instances) are in the comments."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import single_lambda_checks as checks
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+from templategen import template, zp  # noqa: E402
+from templategen.problems import e_l_6pt as problem  # noqa: E402
+
+CASE = checks.Case("e_l_6pt", median_max=-9, noise_max=0.2)
+# (median bound, failure bound); measured on the first 600 instances: median -8.6
+# (unpolished), -14.1 (the others); above 1e-6: 11.3% unpolished, 8.2% std,
+# 2.7% tuned, 2.8% seed.
+VARIANTS = {"e_l_6pt_unpolished": (-8, 0.2), "e_l_6pt_std": (-12, 0.1), "e_l_6pt_tuned": (-12, 0.1),
+            "e_l_6pt_seed": (-12, 0.1)}
+
+
+def test_noise_free_accuracy():
+    # 2 x 1000 instances (seeds 11, 12): median -14.2, 0.4% / 0.8% above 1e-6;
+    # E distance 99th percentile < 1e-12.
+    checks.check_noise_free_accuracy(CASE)
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_variants_find_the_solution(variant):
+    checks.check_variant(variant, *VARIANTS[variant])
+
+
+@pytest.mark.parametrize("lam", [-0.3, 0.0])
+def test_seed_lambda_and_zero(lam):
+    # λ = 0 exactly: absolute error. Median -14.1 / -14.6, 0.5% / 1% above 1e-6.
+    checks.check_fixed_lambda(CASE, lam)
+
+
+def test_noise_one_pixel():
+    # Median |Δλ| 0.07 at σ = 1 px, λ = -0.3 (the seed's Fig. 7 setting).
+    checks.check_noise_one_pixel(CASE)
+
+
+def test_closest_solution_is_essential():
+    checks.check_closest_solution_constraints(CASE)
+
+
+def test_contract_and_batch_agree():
+    checks.check_contract_and_batch_agree(CASE)
+
+
+@pytest.mark.parametrize("kind", checks.NEAR_DEGENERATE)
+@pytest.mark.parametrize("name", [CASE.name, *VARIANTS])
+def test_near_degenerate_input_returns_finite(name, kind):
+    checks.check_near_degenerate_finite(name, kind)
+
+
+def test_quotient_dimension_is_52_over_zp():
+    """The seed's 52 solutions: the grevlex staircase of a random instance over Z_p."""
+    eqs = problem.equations(np.random.default_rng(3), zp.DEFAULT_PRIME)
+    assert [e.degree for e in eqs] == [3, 5] + [6] * 6 + [5] * 3  # seed §4.2.1
+    assert sum(1 for m in template.staircase(eqs, 9) if sum(m) <= 4) == 52
+

@@ -1,0 +1,67 @@
+"""f_l_8pt (Kukelova & Pajdla, CVPR 2007): F + λ with det F = 0 from 8 points,
+and its benchmark variants. The checks and the instances are in
+single_lambda_checks.py; measured values (noise-free, off-axis instances) are
+in the comments."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import single_lambda_checks as checks
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+from templategen import template, zp  # noqa: E402
+from templategen.problems import f_l_8pt as problem  # noqa: E402
+
+CASE = checks.Case("f_l_8pt", median_max=-10, noise_max=0.4)
+# (median bound, failure bound); measured on the first 600 instances: median -10.0
+# (unpolished), -13.9 (std); above 1e-6: 5.8% unpolished, 1.7% std.
+VARIANTS = {"f_l_8pt_unpolished": (-9, 0.12), "f_l_8pt_std": (-12, 0.04)}
+
+
+def test_noise_free_accuracy():
+    # 2 x 1000 instances (seeds 11, 12): median -13.9, 0.7% / 0.3% above 1e-6;
+    # F distance 99th percentile < 1e-11.
+    checks.check_noise_free_accuracy(CASE)
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_variants_find_the_solution(variant):
+    checks.check_variant(variant, *VARIANTS[variant])
+
+
+@pytest.mark.parametrize("lam", [-0.3, 0.0])
+def test_seed_lambda_and_zero(lam):
+    # λ = 0 exactly: absolute error. Median -13.7 / -14.4, none above 1e-6.
+    checks.check_fixed_lambda(CASE, lam)
+
+
+def test_noise_one_pixel():
+    # Median |Δλ| 0.16 at σ = 1 px, λ = -0.3.
+    checks.check_noise_one_pixel(CASE)
+
+
+def test_closest_solution_is_singular():
+    checks.check_closest_solution_constraints(CASE)
+
+
+def test_contract_and_batch_agree():
+    checks.check_contract_and_batch_agree(CASE)
+
+
+@pytest.mark.parametrize("kind", checks.NEAR_DEGENERATE)
+@pytest.mark.parametrize("name", [CASE.name, *VARIANTS])
+def test_near_degenerate_input_returns_finite(name, kind):
+    checks.check_near_degenerate_finite(name, kind)
+
+
+def test_quotient_dimension_is_16_over_zp():
+    """16 solutions: the grevlex staircase of a random instance over Z_p."""
+    eqs = problem.equations(np.random.default_rng(3), zp.DEFAULT_PRIME)
+    assert [e.degree for e in eqs] == [3, 3, 5]
+    assert sum(1 for m in template.staircase(eqs, 8) if sum(m) <= 3) == 16
+
