@@ -37,8 +37,7 @@ import numpy as np  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
-from off_axis import off_axis_instances  # noqa: E402
-from radialinit import solvers  # noqa: E402
+from radialinit import solvers, synthetic  # noqa: E402
 from solver_metrics import closest_errors  # noqa: E402
 
 OUT = ROOT / "bench_out" / "groebner"
@@ -61,22 +60,18 @@ class Config:
     essential: bool = False
 
 
-def _f9_instances(count, l1, l2, noise_px, seed):
-    return off_axis_instances(count, l1, l2, noise_px=noise_px, seed=seed)
-
-
-def _single_lambda_instances(num_points):
-    """Off-axis instances with one shared λ (l2 = None: equal to l1)."""
-    return lambda count, l1, l2, noise_px, seed: off_axis_instances(
-        count, l1, l2, noise_px=noise_px, seed=seed, num_points=num_points)
+def _instances(num_points: int, calibrated: bool = False):
+    """The shared protocol, synthetic.minimal_instances (lambda2 None: one shared λ)."""
+    return lambda count, l1, l2, noise_px, seed: synthetic.minimal_instances(
+        num_points, count, lambda1=l1, lambda2=l2, noise_px=noise_px, calibrated=calibrated, seed=seed)
 
 
 CONFIGS = [
-    Config("f_l1l2_9pt", ["f_l1l2_9pt", "f_l1l2_9pt_small", "f_l1l2_9pt_std"], 24, _f9_instances),
+    Config("f_l1l2_9pt", ["f_l1l2_9pt", "f_l1l2_9pt_small", "f_l1l2_9pt_std"], 24, _instances(9)),
     Config("e_l_6pt", ["e_l_6pt", "e_l_6pt_unpolished", "e_l_6pt_std", "e_l_6pt_tuned", "e_l_6pt_seed"],
-           52, _single_lambda_instances(6), wide_lambda=((-0.8, 0.1), None),
+           52, _instances(6, calibrated=True), wide_lambda=((-0.8, 0.1), None),
            noise_lambdas=((-0.3, -0.3),), essential=True),
-    Config("f_l_8pt", ["f_l_8pt", "f_l_8pt_unpolished", "f_l_8pt_std"], 16, _single_lambda_instances(8),
+    Config("f_l_8pt", ["f_l_8pt", "f_l_8pt_unpolished", "f_l_8pt_std"], 16, _instances(8),
            wide_lambda=((-0.8, 0.1), None), noise_lambdas=((-0.3, -0.3),)),
 ]
 

@@ -1,7 +1,7 @@
 """f_l1l2_9pt (seed §4.1) and its benchmark variants _small and _std.
 
-Instances come from off_axis.py (camera 1 tilted so that F33 ≠ 0; see there
-why synthetic.minimal_instances cannot be used for an F33 = 1 solver).
+Instances: synthetic.minimal_instances (neither camera fixates the cube
+centre, so F33 ≠ 0 and the seed's chart F33 = 1 holds the true solution).
 """
 
 from __future__ import annotations
@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from off_axis import off_axis_instances
 from radialinit import solvers, synthetic
 from solver_metrics import closest_errors, quantiles
 
@@ -22,7 +21,7 @@ def errors(name, x1s, x2s, gts):
 
 @pytest.fixture(scope="module")
 def wide_range():
-    return off_axis_instances(600, (-0.8, 0.1), (-0.8, 0.1), seed=1)
+    return synthetic.minimal_instances(9, 600, lambda1=(-0.8, 0.1), lambda2=(-0.8, 0.1), seed=1)
 
 
 @pytest.mark.parametrize("name", VARIANTS)
@@ -37,7 +36,7 @@ def test_noise_free_accuracy(name, wide_range):
 
 @pytest.mark.parametrize("lams", [(-0.2, -0.3), (-0.01, -0.7), (0.0, 0.0)])
 def test_seed_lambda_pairs(lams):
-    err = errors("f_l1l2_9pt", *off_axis_instances(200, *lams, seed=2))
+    err = errors("f_l1l2_9pt", *synthetic.minimal_instances(9, 200, lambda1=lams[0], lambda2=lams[1], seed=2))
     assert quantiles(err.log10_lambda)["median"] <= -10
     assert np.mean(err.log10_lambda > -6) < 0.03
 
@@ -45,9 +44,10 @@ def test_seed_lambda_pairs(lams):
 @pytest.mark.parametrize("noise_px, bound", [(0.1, 0.05), (1.0, 0.5)])
 def test_noise(noise_px, bound):
     """Measured medians of |Δλ| (closest solution, λ = (-0.2, -0.3), 300
-    instances): 0.032 at 0.1 px, 0.35 at 1 px (f_l1l2_12pt: 0.055, 0.47); the
+    instances): 0.038 at 0.1 px, 0.32 at 1 px (f_l1l2_12pt: 0.051, 0.40); the
     synthetic scene, not the solver, sets this sensitivity."""
-    err = errors("f_l1l2_9pt", *off_axis_instances(300, -0.2, -0.3, noise_px=noise_px, seed=3))
+    err = errors("f_l1l2_9pt", *synthetic.minimal_instances(9, 300, lambda1=-0.2, lambda2=-0.3, noise_px=noise_px,
+                                                       seed=3))
     assert np.median(err.abs_lambda) < bound
 
 
@@ -72,12 +72,3 @@ def test_degenerate_input_returns_finite(name):
     for x in cases:
         for s in getattr(solvers, name)(x, rng.random((9, 2))) + getattr(solvers, name)(x, x):
             assert np.isfinite(s.F).all() and np.isfinite([s.lambda1, s.lambda2]).all()
-
-
-def test_f33_zero_protocol_is_out_of_chart():
-    """On synthetic.minimal_instances (F33 = 0) the chart F33 = 1 has no finite
-    ground-truth solution: documented limitation, asserted so a change is noticed."""
-    x1s, x2s, gts = synthetic.minimal_instances(9, 20, lambda1=-0.2, lambda2=-0.3, seed=5)
-    assert max(abs(g.F[2, 2]) for g in gts) < 1e-12
-    err = closest_errors(*solvers.batch("f_l1l2_9pt", x1s, x2s), gts)
-    assert np.median(err.log10_lambda) > -6

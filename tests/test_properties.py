@@ -47,7 +47,8 @@ def assert_solution_contract(name, sols):
         assert s.M.shape == (3, 3)
         assert np.all(np.isfinite(s.M)) and np.isfinite(s.lambda1) and np.isfinite(s.lambda2), s
         assert np.linalg.norm(s.M) == pytest.approx(1.0, rel=1e-9), s
-        assert s.M.flat[np.argmax(np.abs(s.M))] > 0, s
+        largest = np.abs(s.M) >= (1 - 1e-12) * np.abs(s.M).max()  # ties: any of them may be the positive one
+        assert s.M[largest].max() > 0, s
         if spec.single_lambda:
             assert s.lambda1 == s.lambda2
 

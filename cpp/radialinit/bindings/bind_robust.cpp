@@ -195,7 +195,8 @@ void bind_robust(py::module_& m) {
         py::arg("lambda_to_n"), py::arg("max_iterations"), py::arg("min_iterations"),
         py::arg("success_probability"), py::arg("adaptive"), py::arg("local_optimization"),
         py::arg("final_refinement"), py::arg("msac"), py::arg("seed"), py::arg("voting_samples"),
-        py::arg("voting_bandwidth"), py::arg("voting_grid_step"), py::arg("voting_peaks"), py::arg("local_opt_iterations"),
+        py::arg("voting_bandwidth"), py::arg("voting_grid_step"), py::arg("voting_peaks"),
+        py::arg("local_opt_iterations"),
         py::arg("refine_iterations"), py::arg("min_inliers"),
         "LO-RANSAC or kernel voting + fixed-lambda LO-RANSAC over a solver of the table (solver units in, "
         "distances in pixels via scale1/scale2). Returns a dict.");
