@@ -65,13 +65,11 @@ MODEL_OF = {"f_l_9pt": "f_l", "f_l_8pt": "f_l", "e_l_6pt": "e_l",
 
 
 def off_axis_two_view(num_points, *, inlier_ratio, lambda1, lambda2, noise_px, seed, tilt=0.3):
-    """make_two_view with camera 1 turned by `tilt` rad about a random axis.
-
-    make_two_view points both principal axes at the cube centre, so the distortion
-    centres correspond and F33 = 0 exactly: the point at infinity of the chart
-    F33 = 1 that the Gröbner solvers (f_l1l2_9pt, f_l_8pt, e_l_6pt) use, where
-    they cannot find the true solution. Cameras that do not fixate one point
-    avoid it (as tests/off_axis.py does for minimal instances)."""
+    """make_two_view with camera 1 additionally turned by `tilt` rad about a random
+    axis: no special alignment of the principal axes is left. (Before commit
+    2907936 make_two_view had both axes fixate the cube centre, F33 = 0 exactly,
+    the chart singularity of the F33 = 1 Gröbner solvers; the README tables were
+    measured with this generator.)"""
     rng = np.random.default_rng(seed)
     n_true = int(round(inlier_ratio * num_points))
     base = make_two_view(3 * n_true + 50, lambda1=lambda1, lambda2=lambda2, image_size=SIZE, seed=rng)

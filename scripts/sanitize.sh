@@ -41,9 +41,15 @@ CMAKE_BUILD_PARALLEL_LEVEL="${JOBS:-2}" "$VENV/bin/pip" install -q --no-build-is
   -Cbuild-dir="$BUILD" -Ccmake.build-type=RelWithDebInfo -Ccmake.define.RADIALINIT_SANITIZE=ON
 
 LIBASAN="$(gcc -print-file-name=libasan.so)"
-[[ -f "$LIBASAN" ]] || { echo "error: libasan.so not found (gcc -print-file-name=libasan.so)" >&2; exit 1; }
-# An instrumented module can only be imported with the ASan runtime loaded first.
-CORE="$(LD_PRELOAD="$LIBASAN" ASAN_OPTIONS=detect_leaks=0 "$VENV/bin/python" -c \
+LIBSTDCXX="$(gcc -print-file-name=libstdc++.so)"
+for lib in "$LIBASAN" "$LIBSTDCXX"; do
+  [[ -f "$lib" ]] || { echo "error: $lib not found (gcc -print-file-name)" >&2; exit 1; }
+done
+# The ASan runtime must come first. libstdc++ too: python does not link it, and
+# without it ASan cannot intercept __cxa_throw ("CHECK failed: ... real___cxa_throw"
+# at the first C++ exception, i.e. at the first ValueError raised from C++).
+PRELOAD="$LIBASAN $LIBSTDCXX"
+CORE="$(LD_PRELOAD="$PRELOAD" ASAN_OPTIONS=detect_leaks=0 "$VENV/bin/python" -c \
   'import radialinit._core as c; print(c.__file__)')"
 if ! nm -D "$CORE" | grep __asan_ >/dev/null; then
   echo "error: $CORE is not instrumented (no __asan_ symbols)" >&2
@@ -53,7 +59,7 @@ echo "== instrumented extension: $CORE"
 
 rm -rf "$REPORTS"
 mkdir -p "$REPORTS"
-export LD_PRELOAD="$LIBASAN"
+export LD_PRELOAD="$PRELOAD"
 export ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:abort_on_error=1:log_path=$REPORTS/asan"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$REPORTS/ubsan"
 export PYTHONMALLOC=malloc  # let ASan see Python's and numpy's heap too

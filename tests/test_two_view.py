@@ -188,9 +188,8 @@ def test_distances_method_matches_inlier_mask(two_lambda_problem):
 
 
 def test_focal_from_F_generic_pose():
-    """Shared focal from F with known principal point, on a configuration whose
-    optical axes do not meet (the synthetic protocol's fixating cameras are the
-    degenerate case)."""
+    """Shared focal from F with known principal point, on a generic pose built by
+    hand (optical axes that do not meet; fixating cameras are the degenerate case)."""
     f, norm = 700.0, Normalization.from_image_size(1000, 800)
     R = rotation_matrix([0.3, 1.0, 0.2], 0.35)
     t = np.array([1.0, 0.2, 0.3])

@@ -196,6 +196,11 @@ def focal_from_F(F, normalization1: Normalization, normalization2: Normalization
     return float(np.exp(res.x))
 
 
+def _num_distinct(x1: np.ndarray, x2: np.ndarray, mask) -> int:
+    m = np.asarray(mask, dtype=bool)
+    return len(np.unique(np.hstack([x1[m], x2[m]]), axis=0))
+
+
 def estimate_two_view(
     x1_px,
     x2_px,
@@ -237,8 +242,8 @@ def estimate_two_view(
     ``voting_bandwidth`` on a grid of step ``voting_grid_step``; λ is fixed at
     each of the ``voting_peaks`` highest peaks in turn for an 8-point LO-RANSAC,
     the best-scoring one is refined (``vote_lambda*`` is the highest peak). The same seed
-    gives the same result. ``success`` needs ``min_inliers`` inliers (default
-    twice the solver's sample size, at least 15).
+    gives the same result. ``success`` needs ``min_inliers`` distinct inlier
+    correspondences (default twice the solver's sample size, at least 15).
     """
     solver = _pick_solver(model, solver)
     spec = SOLVERS[solver]
@@ -292,7 +297,8 @@ def estimate_two_view(
         10, 50, min_inliers,
     )
     lam1, lam2 = r["lambda1"] * to_n[0], r["lambda2"] * to_n[1]
-    success = bool(r["success"])
+    # Repeated correspondences all fit any model: only distinct ones count as support.
+    success = bool(r["success"]) and _num_distinct(x1, x2, r["inlier_mask"]) >= min_inliers
     F = E = R = t = None
     if success and spec.essential:
         E = r["M"]
