@@ -12,6 +12,7 @@ runs derandomized, so every run draws the same examples.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from dataclasses import replace
@@ -185,12 +186,15 @@ def worst_cases() -> None:
                 assert_result_is_sane(res, 40)
 
 
+# The batch below takes a few seconds; under AddressSanitizer (scripts/sanitize.sh) 20x more.
+HANG_SECONDS = 600 if "libasan" in os.environ.get("LD_PRELOAD", "") else 60
+
+
 def test_worst_cases_return():
-    """A hang detector, not a timing test: the batch normally takes a few
-    seconds; 60 s means a call did not return."""
+    """A hang detector, not a timing test: HANG_SECONDS means a call did not return."""
     code = f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import test_properties as t; t.worst_cases()"
     try:
-        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=HANG_SECONDS)
     except subprocess.TimeoutExpired:
-        pytest.fail("an adversarial solver or estimator call did not return within 60 s")
+        pytest.fail(f"an adversarial solver or estimator call did not return within {HANG_SECONDS} s")
     assert proc.returncode == 0, proc.stderr[-3000:]
