@@ -230,7 +230,7 @@ def test_lambda_from_camera_refuses_cameras_it_cannot_describe():
         (dict(noise_px=-0.5), "noise_px must be non-negative"),
         (dict(image_size=(0, 480)), "width must be positive"),
         (dict(image_size=(640, -480)), "height must be positive"),
-        (dict(cube_distance=-5.0), "the cube is not visible"),
+        (dict(cube_distance=-5.0), "cube_distance must be positive"),
     ],
 )
 def test_make_two_view_refuses_bad_arguments(kwargs, match):
@@ -352,8 +352,8 @@ def test_estimator_answers_degenerate_but_valid_input(pixels, case):
         (dict(focal1=300.0, focal2=np.nan), "focal2 must be positive"),
         (dict(focal2=300.0), "focal2 given without focal1"),
         (dict(model="e_l", solver=None), "focal1 is required"),
-        (dict(principal_point1=(np.nan, 240.0)), "principal_point must be finite"),
-        (dict(principal_point2=(320.0, np.inf)), "principal_point must be finite"),
+        (dict(principal_point1=(np.nan, 240.0)), "principal_point1 must be finite"),
+        (dict(principal_point2=(320.0, np.inf)), "principal_point2 must be finite"),
         (dict(lambda_range=(0.5, -0.5)), "lambda_range must be a finite interval"),
         (dict(lambda_range=(0.0, 0.0)), "lambda_range must be a finite interval"),
         (dict(lambda_range=(-np.inf, 1.0)), "lambda_range must be a finite interval"),
@@ -426,3 +426,35 @@ def test_focal_and_essential_helpers_validate_their_arguments(pixels):
         essential_from_F(F, 0.0, FOCAL, norm, norm)
     with pytest.raises(ValueError, match="focal2 must be positive"):
         essential_from_F(F, FOCAL, -1.0, norm, norm)
+
+
+# ------------------------------------------------------------------ found by fuzzing: each once passed silently or hung
+
+
+def test_inputs_that_once_passed_silently_or_hung():
+    p = synthetic.make_two_view(200, inlier_ratio=0.8, lambda1=-0.2, noise_px=0.5, seed=1)
+    n = Normalization.from_image_size(1000, 1000)
+    F = p.F
+
+    with pytest.raises(ValueError, match="focal1 must be between"):
+        essential_from_F(F, 1e300, 1e300, n, n)  # numpy's SVD looped forever on the inf product
+    with pytest.raises(ValueError, match="focal1 must be between"):
+        estimate_two_view(p.x1_px, p.x2_px, (1000, 1000), model="e_l", focal1=1e-300)
+    with pytest.raises(ValueError, match="max_iterations must be an integer"):
+        estimate_two_view(p.x1_px, p.x2_px, (1000, 1000), max_iterations=2**40)
+    with pytest.raises(ValueError, match=r"principal_point1 must be an \(x, y\) pair"):
+        estimate_two_view(p.x1_px, p.x2_px, (1000, 1000), principal_point1=(1, 2, 3))
+    with pytest.raises(ValueError, match="lam must be finite"):
+        division.lift([[0.5, 0.5]], np.nan)
+    with pytest.raises(ValueError, match="x1 must be real"):
+        solvers.f_l_9pt(np.zeros((9, 2), complex), np.zeros((9, 2)))
+    with pytest.raises(ValueError, match="x1 must be an"):
+        solvers.f_l_9pt([["a", "b"]] * 9, np.zeros((9, 2)))
+    with pytest.raises(ValueError, match="noise_px must be non-negative and finite"):
+        synthetic.make_two_view(10, noise_px=np.inf)
+    with pytest.raises(ValueError, match="scale must be positive"):
+        Normalization((0.0, 0.0), 0.0)
+    with pytest.raises(ValueError, match="width must be a whole number"):
+        division.camera_from_lambda(-0.1, 50, 64.7, 48)
+    with pytest.raises(ValueError, match="axis must be a non-zero"):
+        synthetic.rotation_matrix([0, 0, 0], 0.3)

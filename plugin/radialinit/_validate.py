@@ -10,6 +10,8 @@ import numpy as np
 
 def as_points(x, name: str, min_count: int = 0) -> np.ndarray:
     """A finite (N, 2) float64 array (copied from lists or non-contiguous input)."""
+    if isinstance(x, np.ndarray) and np.iscomplexobj(x):
+        raise ValueError(f"{name} must be real, got a complex array")
     try:
         a = np.array(x, dtype=np.float64, copy=True)
     except (TypeError, ValueError) as e:
@@ -41,3 +43,37 @@ def check_positive(value, name: str) -> float:
     if not (np.isfinite(v) and v > 0):
         raise ValueError(f"{name} must be positive and finite, got {value!r}")
     return v
+
+
+def check_finite(value, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    v = float(value)
+    if not np.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+FOCAL_RANGE_PX = (1e-3, 1e8)
+
+
+def check_focal(value, name: str) -> float:
+    """A focal length in pixels within FOCAL_RANGE_PX (beyond it the unit
+    conversions over- or underflow)."""
+    f = check_positive(value, name)
+    lo, hi = FOCAL_RANGE_PX
+    if not lo <= f <= hi:
+        raise ValueError(f"{name} must be between {lo:g} and {hi:g} pixels, got {value!r}")
+    return f
+
+
+def check_point2(value, name: str) -> tuple[float, float]:
+    try:
+        a = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an (x, y) pair of numbers, got {value!r}") from None
+    if a.shape != (2,):
+        raise ValueError(f"{name} must be an (x, y) pair, got {value!r}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return float(a[0]), float(a[1])

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from radialinit._validate import as_points, check_positive
+from radialinit._validate import as_points, check_finite, check_point2, check_positive
 
 __all__ = [
     "Normalization",
@@ -38,6 +38,10 @@ class Normalization:
     center: tuple[float, float]
     scale: float
 
+    def __post_init__(self):
+        object.__setattr__(self, "center", check_point2(self.center, "center"))
+        object.__setattr__(self, "scale", check_positive(self.scale, "scale"))
+
     @classmethod
     def from_image_size(cls, width: float, height: float, principal_point=None) -> "Normalization":
         """The seed paper's normalization: centre at the principal point (default
@@ -46,10 +50,8 @@ class Normalization:
         check_positive(height, "height")
         if principal_point is None:
             principal_point = (width / 2.0, height / 2.0)
-        cx, cy = (float(v) for v in np.asarray(principal_point, dtype=float).reshape(2))
-        if not (np.isfinite(cx) and np.isfinite(cy)):
-            raise ValueError(f"principal_point must be finite, got {principal_point!r}")
-        return cls(center=(cx, cy), scale=max(float(width), float(height)) / 2.0)
+        center = check_point2(principal_point, "principal_point")
+        return cls(center=center, scale=max(float(width), float(height)) / 2.0)
 
     def normalize(self, x_px) -> np.ndarray:
         return (as_points(x_px, "x_px") - np.asarray(self.center)) / self.scale
@@ -62,7 +64,7 @@ def lift(x_d, lam: float) -> np.ndarray:
     """Homogeneous undistorted points ``(x_d, y_d, 1 + λ r_d²)``, shape (N, 3).
     Valid for every point, including those the model maps to infinity."""
     x = as_points(x_d, "x_d")
-    w = 1.0 + float(lam) * np.einsum("ij,ij->i", x, x)
+    w = 1.0 + check_finite(lam, "lam") * np.einsum("ij,ij->i", x, x)
     return np.column_stack([x, w])
 
 
@@ -85,34 +87,38 @@ def distort(x_u, lam: float) -> np.ndarray:
     it has no real root and the point comes back as NaN.
     """
     x = as_points(x_u, "x_u")
-    disc = 1.0 - 4.0 * float(lam) * np.einsum("ij,ij->i", x, x)
+    disc = 1.0 - 4.0 * check_finite(lam, "lam") * np.einsum("ij,ij->i", x, x)
     with np.errstate(invalid="ignore"):
         factor = 2.0 / (1.0 + np.sqrt(disc))
     factor[disc < 0] = np.nan
     return x * factor[:, None]
 
 
+def _finite_result(value: float, what: str) -> float:
+    if not np.isfinite(value):
+        raise ValueError(f"{what} overflows: the arguments are out of any useful range")
+    return value
+
+
 def lambda_n_to_px(lambda_n: float, scale: float) -> float:
-    check_positive(scale, "scale")
-    return float(lambda_n) / float(scale) ** 2
+    lam, s = check_finite(lambda_n, "lambda_n"), check_positive(scale, "scale")
+    return _finite_result(lam / s**2, "lambda_px")
 
 
 def lambda_px_to_n(lambda_px: float, scale: float) -> float:
-    check_positive(scale, "scale")
-    return float(lambda_px) * float(scale) ** 2
+    lam, s = check_finite(lambda_px, "lambda_px"), check_positive(scale, "scale")
+    return _finite_result(lam * s**2, "lambda_n")
 
 
 def lambda_n_to_k(lambda_n: float, focal: float, scale: float) -> float:
     """COLMAP's division ``k`` (calibrated units) from ``lambda_n``: ``k = λ_n (f/s)²``."""
-    check_positive(focal, "focal")
-    check_positive(scale, "scale")
-    return float(lambda_n) * (float(focal) / float(scale)) ** 2
+    lam, f, s = check_finite(lambda_n, "lambda_n"), check_positive(focal, "focal"), check_positive(scale, "scale")
+    return _finite_result(lam * (f / s) ** 2, "k")
 
 
 def k_to_lambda_n(k: float, focal: float, scale: float) -> float:
-    check_positive(focal, "focal")
-    check_positive(scale, "scale")
-    return float(k) * (float(scale) / float(focal)) ** 2
+    k, f, s = check_finite(k, "k"), check_positive(focal, "focal"), check_positive(scale, "scale")
+    return _finite_result(k * (s / f) ** 2, "lambda_n")
 
 
 def camera_from_lambda(
@@ -129,9 +135,12 @@ def camera_from_lambda(
     normalization of ``Normalization.from_image_size(width, height, principal_point)``."""
     import pycolmap
 
+    for v, name in ((width, "width"), (height, "height")):
+        if not float(check_positive(v, name)).is_integer():
+            raise ValueError(f"{name} must be a whole number of pixels, got {v!r}")
+    if camera_id is not None and (not isinstance(camera_id, (int, np.integer)) or camera_id < 0):
+        raise ValueError(f"camera_id must be a non-negative integer, got {camera_id!r}")
     norm = Normalization.from_image_size(width, height, principal_point)
-    if not np.isfinite(lambda_n):
-        raise ValueError(f"lambda_n must be finite, got {lambda_n!r}")
     k = lambda_n_to_k(lambda_n, focal, norm.scale)
     cx, cy = norm.center
     if model == "SIMPLE_DIVISION":
@@ -150,8 +159,12 @@ def lambda_from_camera(camera) -> tuple[float, Normalization]:
     """``(lambda_n, normalization)`` of a ``SIMPLE_DIVISION`` or ``DIVISION``
     camera. For ``DIVISION`` with ``fx != fy`` the model is not radially
     symmetric in pixels; refused unless they agree to 1e-9 relative."""
+    if not hasattr(camera, "model") or not hasattr(camera, "params"):
+        raise ValueError(f"camera must be a pycolmap.Camera, got {type(camera).__name__}")
     name = camera.model.name
     p = np.asarray(camera.params, dtype=float)
+    if not np.all(np.isfinite(p)):
+        raise ValueError(f"camera params must be finite, got {list(p)}")
     if name == "SIMPLE_DIVISION":
         f, cx, cy, k = p
     elif name == "DIVISION":

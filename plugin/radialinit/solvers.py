@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from radialinit import _core
+from radialinit._validate import as_point_pair
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,7 @@ def _make(spec: SolverSpec):
     core = getattr(_core, spec.name)
 
     def solve(x1, x2) -> list[Solution]:
+        x1, x2 = as_point_pair(x1, x2)
         return [Solution(M, l1, l2, spec.essential) for M, l1, l2 in core(x1, x2)]
 
     solve.__name__ = spec.name

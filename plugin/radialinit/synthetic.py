@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from radialinit._validate import check_finite, check_positive
 from radialinit.division import Normalization, distort
 
 __all__ = ["TwoViewProblem", "make_two_view", "minimal_instances", "skew", "rotation_matrix"]
@@ -34,6 +35,8 @@ def skew(v) -> np.ndarray:
 def rotation_matrix(axis, angle: float) -> np.ndarray:
     """Rodrigues' formula."""
     a = np.asarray(axis, dtype=float).reshape(3)
+    if not np.linalg.norm(a) > 0:
+        raise ValueError(f"axis must be a non-zero 3-vector, got {axis!r}")
     a = a / np.linalg.norm(a)
     K = skew(a)
     return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
@@ -150,8 +153,15 @@ def make_two_view(
         raise ValueError(f"num_points must be at least 1, got {num_points}")
     if not 0.0 <= inlier_ratio <= 1.0:
         raise ValueError(f"inlier_ratio must be in [0, 1], got {inlier_ratio}")
-    if noise_px < 0:
-        raise ValueError(f"noise_px must be non-negative, got {noise_px}")
+    if not (np.isfinite(noise_px) and noise_px >= 0):
+        raise ValueError(f"noise_px must be non-negative and finite, got {noise_px}")
+    for v, name in ((cube_side, "cube_side"), (cube_distance, "cube_distance"), (baseline, "baseline")):
+        check_positive(v, name)
+    if focal is not None:
+        check_positive(focal, "focal")
+    check_finite(lambda1, "lambda1")
+    if lambda2 is not None:
+        check_finite(lambda2, "lambda2")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     lambda2 = lambda1 if lambda2 is None else lambda2
     w, h = image_size
@@ -223,6 +233,11 @@ def minimal_instances(
     (or, with ``calibrated``, calibrated) coordinates and a list of
     :class:`TwoViewProblem`.
     """
+    if count < 0:
+        raise ValueError(f"count must be non-negative, got {count}")
+    for spec, name in ((lambda1, "lambda1"), (lambda2, "lambda2")):
+        if isinstance(spec, tuple) and not (len(spec) == 2 and np.all(np.isfinite(spec)) and spec[0] <= spec[1]):
+            raise ValueError(f"{name} must be a number or a finite (low, high) range, got {spec!r}")
     rng = np.random.default_rng(seed)
 
     def draw(spec):

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from radialinit import _core
-from radialinit._validate import as_point_pair, check_positive
+from radialinit._validate import as_point_pair, check_focal, check_point2, check_positive
 from radialinit.division import Normalization, lambda_n_to_k, lambda_n_to_px
 from radialinit.solvers import SOLVERS
 
@@ -105,8 +105,9 @@ def _check_size(size, name: str) -> tuple[float, float]:
 
 
 def _check_int(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if (isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer))
+            or not minimum <= value < 2**31):
+        raise ValueError(f"{name} must be an integer >= {minimum} and < 2**31, got {value!r}")
     return int(value)
 
 
@@ -154,9 +155,13 @@ def essential_from_F(F, focal1: float, focal2: float, normalization1: Normalizat
     F = np.asarray(F, dtype=float)
     if F.shape != (3, 3) or not np.all(np.isfinite(F)):
         raise ValueError("F must be a finite 3x3 array")
-    f1 = check_positive(focal1, "focal1")
-    f2 = check_positive(focal2, "focal2")
-    U, _, Vt = np.linalg.svd(_kn(f2, normalization2).T @ F @ _kn(f1, normalization1))
+    f1 = check_focal(focal1, "focal1")
+    f2 = check_focal(focal2, "focal2")
+    E = _kn(f2, normalization2).T @ F @ _kn(f1, normalization1)
+    E = E / np.abs(E).max() if np.abs(E).max() > 0 else E
+    if not np.all(np.isfinite(E)):
+        raise ValueError("K2ᵀ F K1 is not finite: focal1/focal2 out of range for these normalizations")
+    U, _, Vt = np.linalg.svd(E)
     return _canonical(U @ np.diag([1.0, 1.0, 0.0]) @ Vt)
 
 
@@ -255,9 +260,9 @@ def estimate_two_view(
     w1, h1 = _check_size(image_size1, "image_size1")
     w2, h2 = _check_size(image_size1 if image_size2 is None else image_size2, "image_size2")
     if focal1 is not None:
-        focal1 = check_positive(focal1, "focal1")
+        focal1 = check_focal(focal1, "focal1")
     if focal2 is not None:
-        focal2 = check_positive(focal2, "focal2")
+        focal2 = check_focal(focal2, "focal2")
     elif focal1 is not None:
         focal2 = focal1
     if spec.essential and focal1 is None:
@@ -279,8 +284,10 @@ def estimate_two_view(
         raise ValueError("voting_grid_step is too fine for lambda_range (more than 4000 cells per axis)")
     seed = _check_int(seed, "seed", 0)
     min_inliers = max(2 * spec.num_points, 15) if min_inliers is None else _check_int(min_inliers, "min_inliers", 0)
-    n1 = Normalization.from_image_size(w1, h1, principal_point1)
-    n2 = Normalization.from_image_size(w2, h2, principal_point2)
+    pp1 = None if principal_point1 is None else check_point2(principal_point1, "principal_point1")
+    pp2 = None if principal_point2 is None else check_point2(principal_point2, "principal_point2")
+    n1 = Normalization.from_image_size(w1, h1, pp1)
+    n2 = Normalization.from_image_size(w2, h2, pp2)
 
     if spec.essential:
         scales = (focal1, focal2)
