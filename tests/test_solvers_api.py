@@ -116,7 +116,7 @@ def test_batch_validation(name):
         ((x1s, x2s[..., :1]), r"x2s must be a \(B, N, 2\) array"),
         ((x1s, x2s[:1]), "x1s and x2s must have the same shape"),
         ((x1s[:, :-1], x2s), "x1s and x2s must have the same shape"),
-        ((x1s[:, :-1], x2s[:, :-1]), rf"must have (at least|exactly) {n} points, got {n - 1}"),
+        ((x1s[:, :-1], x2s[:, :-1]), rf"x1s must have (at least|exactly) {n} points, got {n - 1}"),
     ]
     bad = x2s.copy()
     bad[1, 2, 0] = np.nan

@@ -34,7 +34,7 @@ py::tuple solve_batch(const SolverInfo& s, const DoubleArray& x1s, const DoubleA
   if (x1s.shape(0) != x2s.shape(0) || x1s.shape(1) != x2s.shape(1))
     throw std::invalid_argument("x1s and x2s must have the same shape");
   const py::ssize_t B = x1s.shape(0), N = x1s.shape(1);
-  check_point_count(N, N, s.num_points, s.least_squares);
+  check_point_count(N, N, s.num_points, s.least_squares, "x1s", "x2s");
   const double* d1 = x1s.data();
   const double* d2 = x2s.data();
   for (py::ssize_t i = 0; i < B * N * 2; ++i)

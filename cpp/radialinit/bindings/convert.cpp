@@ -22,13 +22,14 @@ Points2 points_from_array(const DoubleArray& a, const std::string& name) {
   return pts;
 }
 
-void check_point_count(std::size_t n1, std::size_t n2, int required, bool least_squares) {
+void check_point_count(std::size_t n1, std::size_t n2, int required, bool least_squares,
+                       const std::string& name1, const std::string& name2) {
   if (n1 != n2)
-    throw std::invalid_argument("x1 and x2 must have the same number of points, got " +
+    throw std::invalid_argument(name1 + " and " + name2 + " must have the same number of points, got " +
                                 std::to_string(n1) + " and " + std::to_string(n2));
   const std::size_t req = static_cast<std::size_t>(required);
   if (least_squares ? n1 < req : n1 != req)
-    throw std::invalid_argument(std::string("x1 must have ") + (least_squares ? "at least " : "exactly ") +
+    throw std::invalid_argument(name1 + " must have " + (least_squares ? "at least " : "exactly ") +
                                 std::to_string(required) + " points, got " + std::to_string(n1));
 }
 
