@@ -377,3 +377,16 @@ def test_end_to_end_outputs_on_disk(courtyard_report):
         assert rec.num_reg_images() == summary["num_registered_images"]
     init = json.loads((out / "radial" / "summary.json").read_text())["init"]
     assert len(init["pair"]) == 2 and init["num_inliers"] > 100 and init["model"] == "f_l"
+
+
+def test_geometry_helpers_refuse_bad_input():
+    norm = division.Normalization.from_image_size(640, 480)
+    with pytest.raises(ValueError, match="points_px contains a non-finite"):
+        ci.grid_coverage([[np.nan, 1.0]], 640, 480)
+    with pytest.raises(ValueError, match="width must be positive"):
+        ci.grid_coverage([[1.0, 1.0]], 0, 480)
+    with pytest.raises(ValueError, match="focal must be positive"):
+        ci.calibrated_rays([[1.0, 1.0]], 0.0, -0.1, norm)
+    with pytest.raises(ValueError, match="norm must be"):
+        ci.calibrated_rays([[1.0, 1.0]], 300.0, -0.1, None)
+    assert ci.grid_coverage([[1.0, 1.0], [639.0, 479.0]], 640, 480, cells=2) == 0.5

@@ -41,7 +41,7 @@ import pycolmap
 from tqdm import tqdm
 
 from radialinit import division
-from radialinit._validate import check_positive
+from radialinit._validate import as_points, check_positive
 
 log = logging.getLogger(__name__)
 
@@ -276,7 +276,12 @@ class PairCandidate:
 
 def grid_coverage(points_px, width: int, height: int, cells: int = 8) -> float:
     """Fraction of a ``cells × cells`` grid over the image holding a point."""
-    p = np.asarray(points_px, dtype=float).reshape(-1, 2)
+    width, height = check_positive(width, "width"), check_positive(height, "height")
+    if np.size(points_px) == 0:
+        return 0.0
+    p = as_points(points_px, "points_px")
+    if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 1:
+        raise ValueError(f"cells must be a positive integer, got {cells!r}")
     if len(p) == 0:
         return 0.0
     ix = np.clip((p[:, 0] / width * cells).astype(int), 0, cells - 1)
@@ -350,8 +355,10 @@ def _pose_from_F(res, x1_px, x2_px, f1: float, f2: float):
 
 def calibrated_rays(x_px, focal: float, lambda_n: float, norm: division.Normalization) -> np.ndarray:
     """Unit viewing rays ``(x_n/f_n, y_n/f_n, 1 + λ_n r_n²)`` of pixel points."""
+    if not isinstance(norm, division.Normalization):
+        raise ValueError(f"norm must be a radialinit.division.Normalization, got {type(norm).__name__}")
     u = division.lift(norm.normalize(x_px), lambda_n)
-    f_n = focal / norm.scale
+    f_n = check_positive(focal, "focal") / norm.scale
     rays = u / np.array([f_n, f_n, 1.0])
     return rays / np.linalg.norm(rays, axis=1, keepdims=True)
 
