@@ -78,6 +78,9 @@ def test_minimal_instances_shapes_and_ranges():
     (dict(num_points=0), "num_points"),
     (dict(inlier_ratio=1.5), "inlier_ratio"),
     (dict(noise_px=-1.0), "noise_px"),
+    (dict(num_points=2.5), "num_points"),
+    (dict(seed=-1), "seed must be"),
+    (dict(image_size=(10, 10, 3)), "image_size must be"),
 ])
 def test_bad_arguments(kw, match):
     with pytest.raises(ValueError, match=match):

@@ -149,8 +149,12 @@ def make_two_view(
 ) -> TwoViewProblem:
     """A seeded instance of the protocol with `num_points` correspondences,
     ``round(inlier_ratio · num_points)`` of them true matches."""
-    if num_points < 1:
-        raise ValueError(f"num_points must be at least 1, got {num_points}")
+    if isinstance(num_points, bool) or not isinstance(num_points, (int, np.integer)) or num_points < 1:
+        raise ValueError(f"num_points must be at least 1 (an integer), got {num_points!r}")
+    if len(image_size) != 2:
+        raise ValueError(f"image_size must be a (width, height) pair, got {image_size!r}")
+    if not isinstance(seed, np.random.Generator) and not (isinstance(seed, (int, np.integer)) and seed >= 0):
+        raise ValueError(f"seed must be a non-negative integer or a numpy Generator, got {seed!r}")
     if not 0.0 <= inlier_ratio <= 1.0:
         raise ValueError(f"inlier_ratio must be in [0, 1], got {inlier_ratio}")
     if not (np.isfinite(noise_px) and noise_px >= 0):
