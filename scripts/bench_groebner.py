@@ -77,7 +77,8 @@ CONFIGS = [
 
 
 def template_size(variant: str) -> str:
-    header = TEMPLATES / f"{variant}.h"
+    """The template of a variant (an ``_unpolished`` variant shares its solver's)."""
+    header = TEMPLATES / f"{variant.removesuffix('_unpolished')}.h"
     m = re.search(r"// (\d+) x (\d+) template", header.read_text()) if header.exists() else None
     return f"{m.group(1)}×{m.group(2)}" if m else "?"
 

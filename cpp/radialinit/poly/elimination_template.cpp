@@ -1,5 +1,7 @@
 #include "radialinit/poly/elimination_template.h"
 
+#include "radialinit/poly/real_eigenpairs.h"
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -36,49 +38,139 @@ namespace {
 // it bounds element growth while keeping the fill-in of the sparse template low.
 constexpr double kPivotThreshold = 0.1;
 
-// In-place LU of the row-major C on its first k columns (applied across all
-// columns), threshold partial pivoting, sparse row updates. False on an exactly
-// zero pivot column. nz, count: scratch.
+// Scratch of the sparse elimination, reused across solves of one thread.
+struct Elimination {
+  std::vector<std::vector<int>> column_rows;  // per eliminated column: rows that may hold it
+  std::vector<int> count;                     // nonzeros per row (an upper bound after dense updates)
+  std::vector<int> pivot_row;                 // per eliminated column: its (physical) pivot row
+  std::vector<char> used;                     // row already a pivot row
+  std::vector<int> nz;
+  Eigen::MatrixXd dense;
+};
+
+// Column lists and row counts of the freshly filled C (the template's pattern,
+// exact zeros skipped), for the first k columns.
 template <class Matrix>
-bool eliminate_columns(Matrix* C, int k, std::vector<int>* nz, std::vector<int>* count) {
-  Matrix& A = *C;
-  const int rows = static_cast<int>(A.rows()), cols = static_cast<int>(A.cols());
-  count->resize(rows);
-  for (int i = 0; i < rows; ++i) (*count)[i] = static_cast<int>((A.row(i).array() != 0.0).count());
+void index_columns(const EliminationTemplate& t, const std::vector<int>& term_offset, const Matrix& C,
+                   int k, Elimination* w) {
+  w->column_rows.resize(k);
+  for (auto& list : w->column_rows) list.clear();
+  w->count.assign(t.rows, 0);
+  w->used.assign(t.rows, 0);
+  w->pivot_row.assign(k, -1);
+  const int* col = t.row_columns;
+  for (int r = 0; r < t.rows; ++r) {
+    const int e = t.row_equation[r];
+    for (int term = term_offset[e]; term < term_offset[e + 1]; ++term, ++col)
+      if (*col >= 0 && C(r, *col) != 0.0) {
+        ++w->count[r];
+        if (*col < k) w->column_rows[*col].push_back(r);
+      }
+  }
+}
+
+// The dense phase: columns j..k-1 of the rows not yet used, gathered into a
+// column-major block, blocked LU with partial pivoting, written back to C
+// (U rows in place, multipliers zeroed).
+template <class Matrix>
+bool eliminate_dense(Matrix* C, int j0, int k, Elimination* w) {
+  const int rows = static_cast<int>(C->rows()), cols = static_cast<int>(C->cols());
+  std::vector<int> active;
+  for (int i = 0; i < rows; ++i)
+    if (!w->used[i]) active.push_back(i);
+  const int m = static_cast<int>(active.size()), width = cols - j0, steps = k - j0;
+  Eigen::MatrixXd& D = w->dense;
+  D.resize(m, width);
+  for (int a = 0; a < m; ++a) D.row(a) = C->row(active[a]).tail(width);
+  // Blocked right-looking LU (as LAPACK's getrf): factor a panel of columns,
+  // solve for its U rows, update the trailing block with one matrix product.
+  constexpr int kPanel = 16;
+  for (int s0 = 0; s0 < steps; s0 += kPanel) {
+    const int b = std::min(kPanel, steps - s0), end = s0 + b;
+    for (int s = s0; s < end; ++s) {
+      Eigen::Index q;
+      const double best = D.col(s).tail(m - s).cwiseAbs().maxCoeff(&q);
+      if (!(best > 0.0) || !std::isfinite(best)) return false;
+      q += s;
+      if (q != s) {
+        D.row(q).swap(D.row(s));
+        std::swap(active[q], active[s]);
+      }
+      const int below = m - s - 1;
+      D.col(s).tail(below) /= D(s, s);
+      D.block(s + 1, s + 1, below, end - s - 1).noalias() -=
+          D.col(s).tail(below) * D.row(s).segment(s + 1, end - s - 1);
+    }
+    const int right = width - end, below = m - end;
+    D.block(s0, s0, b, b).triangularView<Eigen::UnitLower>().solveInPlace(D.block(s0, end, b, right));
+    D.block(end, end, below, right).noalias() -= D.block(end, s0, below, b) * D.block(s0, end, b, right);
+  }
+  D.leftCols(steps).triangularView<Eigen::StrictlyLower>().setZero();
+  for (int a = 0; a < m; ++a) C->row(active[a]).tail(width) = D.row(a);
+  for (int s = 0; s < steps; ++s) {
+    w->pivot_row[j0 + s] = active[s];
+    w->used[active[s]] = 1;
+  }
+  return true;
+}
+
+// LU of the row-major C on its first k columns (updates applied across all
+// columns), rows left in place: pivot_row[j] is the row of the j-th pivot.
+// Threshold partial pivoting; a row is visited only if it holds the column
+// (column lists, extended on fill-in). Switches to
+// eliminate_dense once the active rows are half full. False on a zero or non-finite pivot column.
+template <class Matrix>
+bool eliminate_columns(Matrix* C, int k, Elimination* w) {
+  const int cols = static_cast<int>(C->cols());
+  double* const a = C->data();  // row-major; raw pointers keep the inner loops in registers
+  char* const used = w->used.data();
+  int* const count = w->count.data();
+  // Nonzeros and rows of the active submatrix: once it is half full, the rest is dense.
+  long active_nnz = 0;
+  int active_rows = static_cast<int>(C->rows());
+  for (int i = 0; i < active_rows; ++i) active_nnz += count[i];
   for (int j = 0; j < k; ++j) {
+    if (2 * active_nnz >= static_cast<long>(active_rows) * (cols - j)) return eliminate_dense(C, j, k, w);
+    const std::vector<int>& candidates = w->column_rows[j];
     double best = 0.0;
-    for (int i = j; i < rows; ++i) best = std::max(best, std::abs(A(i, j)));
+    for (const int i : candidates)
+      if (!used[i]) best = std::max(best, std::abs(a[i * cols + j]));
     if (!(best > 0.0) || !std::isfinite(best)) return false;
     int p = -1;
-    for (int i = j; i < rows; ++i)
-      if (std::abs(A(i, j)) >= kPivotThreshold * best && (p < 0 || (*count)[i] < (*count)[p])) p = i;
-    if (p != j) {
-      A.row(p).swap(A.row(j));
-      std::swap((*count)[p], (*count)[j]);
-    }
-    const double inv = 1.0 / A(j, j);
-    const int n = cols - j - 1;
-    nz->clear();
+    for (const int i : candidates)
+      if (!used[i] && std::abs(a[i * cols + j]) >= kPivotThreshold * best && (p < 0 || count[i] < count[p])) p = i;
+    used[p] = 1;
+    w->pivot_row[j] = p;
+    const double* const pivot = a + p * cols;
+    const double inv = 1.0 / pivot[j];
+    std::vector<int>& nz = w->nz;
+    nz.clear();
     for (int c = j + 1; c < cols; ++c)
-      if (A(j, c) != 0.0) nz->push_back(c);
-    const bool sparse = 2 * static_cast<int>(nz->size()) < n;
-    for (int i = j + 1; i < rows; ++i) {
-      const double l = A(i, j);
-      if (l == 0.0) continue;
-      const double f = l * inv;
-      A(i, j) = 0.0;
-      if (sparse) {
-        int& ci = (*count)[i];
-        --ci;
-        for (const int c : *nz) {
-          const double before = A(i, c);
-          A(i, c) = before - f * A(j, c);
-          ci += before == 0.0;
+      if (pivot[c] != 0.0) nz.push_back(c);
+    const int num_nz = static_cast<int>(nz.size());
+    const int* const nz_begin = nz.data();
+    const int num_er = static_cast<int>(std::lower_bound(nz.begin(), nz.end(), k) - nz.begin());
+    active_nnz -= count[p];
+    --active_rows;
+    for (size_t q = 0; q < candidates.size(); ++q) {
+      const int i = candidates[q];
+      double* const row = a + i * cols;
+      if (used[i] || row[j] == 0.0) continue;
+      const double f = row[j] * inv;
+      row[j] = 0.0;
+      int ci = count[i] - 1;
+      // Fill-in of the eliminated columns extends their lists (E | R only).
+      for (int t = 0; t < num_er; ++t) {
+        const int c = nz_begin[t];
+        if (row[c] == 0.0) {
+          ++ci;
+          w->column_rows[c].push_back(i);
         }
-      } else {
-        A.row(i).tail(n).noalias() -= f * A.row(j).tail(n);
-        (*count)[i] = static_cast<int>((A.row(i).tail(n).array() != 0.0).count());
       }
+      for (int t = num_er; t < num_nz; ++t) ci += row[nz_begin[t]] == 0.0;
+      for (int t = 0; t < num_nz; ++t) row[nz_begin[t]] -= f * pivot[nz_begin[t]];
+      active_nnz += ci - count[i];
+      count[i] = ci;
     }
   }
   return true;
@@ -90,22 +182,31 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
                                    Eigen::MatrixXd* S) const {
   if (static_cast<int>(eqs.size()) != t_.num_equations)
     throw std::invalid_argument("TemplateSolver: wrong number of equations");
-  RowMatrix C;
+  static thread_local RowMatrix C;
+  static thread_local Elimination work;
   fill(eqs, &C);
   const int ne = t_.num_e, nr = t_.num_r, np = t_.num_p, dim = t_.dim, k = ne + nr;
-  std::vector<int> nz, count;
-  if (!eliminate_columns(&C, k, &nz, &count)) return false;
+  index_columns(t_, term_offset_, C, k, &work);
+  if (!eliminate_columns(&C, k, &work)) return false;
 
-  // Eq 8: X_R = TR X_P.
-  Eigen::MatrixXd TR = -C.block(ne, k, nr, np);
-  C.block(ne, ne, nr, nr).triangularView<Eigen::Upper>().solveInPlace(TR);
+  // Eq 8: X_R = TR X_P, U_R2 and C_R2 gathered from the R pivot rows.
+  Eigen::MatrixXd UR(nr, nr), TR(nr, np);
+  for (int a = 0; a < nr; ++a) {
+    const int row = work.pivot_row[ne + a];
+    UR.row(a) = C.row(row).segment(ne, nr);
+    TR.row(a) = -C.row(row).segment(k, np);
+  }
+  UR.triangularView<Eigen::Upper>().solveInPlace(TR);
 
   std::vector<int> basis(dim);
   if (t_.basis_selection) {
     // P-only rows: their column-pivoted QR sends the best conditioned P
     // monomials to the front (reducible), the last dim columns form the basis.
     const int r = np - dim;
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(C.block(k, k, t_.rows - k, np));
+    Eigen::MatrixXd p_rows(t_.rows - k, np);
+    for (int i = 0, a = 0; i < t_.rows; ++i)
+      if (!work.used[i]) p_rows.row(a++) = C.row(i).tail(np);
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(p_rows);
     const auto& perm = qr.colsPermutation().indices();
     const auto& QR = qr.matrixQR();
     if (!(std::abs(QR(r - 1, r - 1)) > 0.0)) return false;
@@ -137,10 +238,9 @@ int TemplateSolver::solve(const std::vector<Polynomial>& eqs,
                           std::vector<Eigen::VectorXd>* solutions) const {
   Eigen::MatrixXd M, S;
   if (!action_matrix(eqs, &M, &S)) return 0;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(M, true);
-  if (es.info() != Eigen::Success) return 0;
-  const auto& values = es.eigenvalues();
-  const auto& vectors = es.eigenvectors();
+  RealEigenpairs eig;
+  if (!eig.compute(M)) return 0;
+  const Eigen::VectorXcd& values = eig.eigenvalues();
   int found = 0;
   for (int i = 0; i < t_.dim; ++i) {
     const std::complex<double> ev = values(i);
@@ -148,10 +248,10 @@ int TemplateSolver::solve(const std::vector<Polynomial>& eqs,
     // keep the real part of one of the pair.
     if (std::abs(ev.imag()) > 1e-8 * std::max(1.0, std::abs(ev.real()))) continue;
     if (ev.imag() < 0.0) continue;
-    Eigen::VectorXcd v = vectors.col(i);
+    const Eigen::VectorXd v = eig.eigenvector(ev.real());
     Eigen::Index big;
     v.cwiseAbs().maxCoeff(&big);
-    const Eigen::VectorXd xb = (v / v(big)).real();
+    const Eigen::VectorXd xb = v / v(big);
     const Eigen::VectorXd xp = S * xb;
     const double one = xp(t_.unit_position);
     if (!(std::abs(one) > 1e-12 * xp.cwiseAbs().maxCoeff())) continue;

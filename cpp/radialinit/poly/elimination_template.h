@@ -4,12 +4,16 @@
 // written by scripts/gen_templates.py) describing an EliminationTemplate.
 //
 // solve(): fill the template C (rows = equation × multiplier, columns
-// ordered E | R | P, the E columns sparsest first); one LU with (threshold)
-// partial pivoting and sparse row updates on the E and R columns (seed eq 5);
+// ordered E | R | P, the E columns sparsest first); one LU on the E and R
+// columns (seed eq 5): a sparse phase (threshold partial pivoting, rows found
+// through per-column lists, sparse row updates) until the active submatrix is
+// half full, then a blocked dense LU with partial pivoting;
 // X_R = -U_R2^{-1} C_R2 X_P (eq 8); with basis selection, a column-pivoted
 // QR of the P-only rows picks the basis among P and expresses the other P
 // monomials in it; the action matrix of the action variable x_a; its
-// eigenvectors are the basis monomials at the solutions.
+// eigenvectors (real_eigenpairs.h: eigenvalues by QR iteration, vectors by
+// inverse iteration, only for the real ones) are the basis monomials at the
+// solutions.
 #pragma once
 
 #include <Eigen/Dense>

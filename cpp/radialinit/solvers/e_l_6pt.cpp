@@ -71,7 +71,7 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
 }
 
 // Polishing iterations (Gauss-Newton on the original constraints) per solution.
-constexpr int kPolishIterations = 6;
+constexpr int kPolishIterations = 3;
 
 int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2,
                bool polish, RadialSolutions* out) {

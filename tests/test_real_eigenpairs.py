@@ -1,0 +1,96 @@
+"""The eigenvalue kernel of the Gröbner solvers (cpp/radialinit/poly/real_eigenpairs.*):
+Hessenberg + Francis double-shift QR for the eigenvalues, inverse iteration for
+the eigenvectors of the real ones. Checked against numpy (LAPACK) on seeded
+random matrices of the action-matrix sizes. Measured over 400 matrices per
+kind: eigenvalue mismatch to LAPACK p95 0.9-1.3e-14 (max 1.3e-13), relative
+eigenvector residual p95 0.9-1.6e-15 (max 7.9e-15); the bounds are 10-100x that."""
+
+import numpy as np
+import pytest
+
+from radialinit import _core
+
+SIZES = (3, 16, 24, 52)
+
+
+def random_matrix(rng, n, kind):
+    if kind == "general":
+        return rng.standard_normal((n, n))
+    if kind == "symmetric":
+        A = rng.standard_normal((n, n))
+        return A + A.T
+    # diagonalisable with well-separated known real eigenvalues, like an action matrix
+    P = rng.standard_normal((n, n)) + n * np.eye(n)
+    return P @ np.diag(rng.uniform(-3, 3, n)) @ np.linalg.inv(P)
+
+
+def eigenvalue_mismatch(ours, ref):
+    """Largest distance from an eigenvalue of one set to the nearest of the other, relative to max(1, |λ|)."""
+    d = np.abs(ours[:, None] - ref[None, :])
+    scale = np.maximum(1.0, np.abs(ref))
+    return max(np.max(d.min(axis=1) / np.maximum(1.0, np.abs(ours))), np.max(d.min(axis=0) / scale))
+
+
+@pytest.mark.parametrize("kind", ["general", "symmetric", "diagonalisable"])
+def test_matches_lapack_and_vectors_are_eigenvectors(kind):
+    rng = np.random.default_rng({"general": 1, "symmetric": 2, "diagonalisable": 3}[kind])
+    mismatch, residual = [], []
+    for _ in range(100):
+        for n in SIZES:
+            M = random_matrix(rng, n, kind)
+            w, real, V = _core.real_eigenpairs(M)
+            assert w.shape == (n,)
+            mismatch.append(eigenvalue_mismatch(w, np.linalg.eigvals(M)))
+            assert V.shape == (n, real.size)
+            if real.size:
+                assert np.allclose(np.linalg.norm(V, axis=0), 1.0)
+                residual.append(np.max(np.linalg.norm(M @ V - V * real, axis=0)) / np.linalg.norm(M))
+    mismatch, residual = np.array(mismatch), np.array(residual)
+    assert np.quantile(mismatch, 0.95) < 1e-12, np.quantile(mismatch, [0.5, 0.95, 1])
+    assert np.quantile(residual, 0.95) < 1e-14, np.quantile(residual, [0.5, 0.95, 1])
+    assert residual.max() < 1e-13
+
+
+def test_symmetric_and_diagonalisable_spectra_are_all_real():
+    rng = np.random.default_rng(4)
+    for kind in ("symmetric", "diagonalisable"):
+        for n in SIZES:
+            w, real, _ = _core.real_eigenpairs(random_matrix(rng, n, kind))
+            assert np.max(np.abs(w.imag)) < 1e-8 * max(1.0, np.max(np.abs(w)))
+            assert real.size >= n - 2  # a close real pair may come out as a tiny complex pair
+
+
+@pytest.mark.parametrize(
+    "M, expected",
+    [
+        (np.array([[2.0]]), [2.0]),
+        (np.array([[0.0, -1.0], [1.0, 0.0]]), [1j, -1j]),  # rotation: a complex pair only
+        (np.zeros((4, 4)), [0.0] * 4),
+        (np.eye(5), [1.0] * 5),
+        (np.diag([1.0, 2.0, 3.0]) + np.diag([1.0, 1.0], 1), [1.0, 2.0, 3.0]),  # already triangular
+        (np.array([[1.0, 1.0, 0.0], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]]), [1.0] * 3),  # Jordan block
+    ],
+)
+def test_special_matrices(M, expected):
+    w, real, V = _core.real_eigenpairs(M)
+    assert np.allclose(np.sort_complex(w), np.sort_complex(np.array(expected, dtype=complex)), atol=1e-5)
+    for mu, v in zip(real, V.T):
+        assert np.linalg.norm(M @ v - mu * v) < 1e-5 * max(1.0, np.linalg.norm(M))
+
+
+def test_companion_matrix_roots():
+    """Roots of a polynomial with known real roots (a companion matrix is Hessenberg already)."""
+    roots = np.array([-3.0, -1.5, 0.25, 1.0, 2.0, 4.0])
+    c = np.poly(roots)
+    C = np.zeros((6, 6))
+    C[0, :] = -c[1:]
+    C[1:, :-1] = np.eye(5)
+    _, real, _ = _core.real_eigenpairs(C)
+    assert np.allclose(np.sort(real), roots, atol=1e-9)
+
+
+@pytest.mark.parametrize("bad", [np.zeros((3, 4)), np.zeros((0, 0)), np.array([[np.nan, 0], [0, 1.0]]),
+                                 np.array([[np.inf]])])
+def test_bad_input_raises_value_error(bad):
+    with pytest.raises(ValueError, match="M must"):
+        _core.real_eigenpairs(bad)
