@@ -98,10 +98,13 @@ void refine_one_lambda(const Points2& x1, const Points2& x2, bool essential, int
   linearize(x1, x2, essential, A, lam, &r, &J);
   double cost = r.squaredNorm();
   for (int it = 0; it < iterations && cost > 0.0; ++it) {
-    Eigen::MatrixXd Jf(J.rows(), 9);
+    Eigen::Matrix<double, Eigen::Dynamic, 9> Jf(J.rows(), 9);
     for (int k = 0, c = 0; k < 10; ++k)
       if (k != fixed) Jf.col(c++) = J.col(k);
-    const Eigen::VectorXd step = Jf.colPivHouseholderQr().solve(-r);
+    // Normal equations: a polishing step near a root, where their squared
+    // condition costs digits of the (tiny) step only.
+    const Eigen::Matrix<double, 9, 9> JtJ = Jf.transpose() * Jf;
+    const Eigen::Matrix<double, 9, 1> step = JtJ.ldlt().solve(-(Jf.transpose() * r));
     if (!step.allFinite()) return;
     Eigen::Matrix3d A2 = A;
     for (int k = 0, c = 0; k < 9; ++k)
