@@ -15,6 +15,10 @@ themselves):
   solvers): log10 relative λ error of the closest solution (tests/solver_metrics.py),
   median, 95th percentile, fraction above 1e-6, and the histogram of the
   number of real solutions.
+* noise: at σ = 1 px (the default protocol geometry, ``--noise-instances``
+  instances) the median and 95th percentile of |Δλ| (the larger of the two) of
+  the closest solution, from a minimal sample and, for solvers that take more
+  points (least squares), from 30 and 100 points, with the µs per solve.
 * PNG figures in ``--out``: per solver the log10 λ error histogram (the
   seed's Figs. 3–4 at zero noise) and the real-solution counts (its Fig. 2),
   and all solvers' error histograms overlaid.
@@ -54,6 +58,9 @@ from solver_metrics import ClosestErrors, closest_errors, quantiles  # noqa: E40
 log = logging.getLogger("bench_solvers")
 LAMBDA_RANGE = (-0.8, 0.1)
 CHUNK = 100
+NOISE_PX = 1.0
+NOISE_LAMBDAS = (-0.2, -0.3)  # as the seed's Fig. 3; the single-λ solvers get -0.3 (its Fig. 7)
+NOISE_SIZES = (30, 100)
 
 
 @dataclass
@@ -228,6 +235,32 @@ def markdown_table(runs: list[SolverRun]) -> str:
     return "\n".join(lines)
 
 
+def noise_rows(spec: solvers.SolverSpec, count: int, seed: int) -> list[str]:
+    """Markdown rows: |Δλ| of the closest solution at σ = NOISE_PX for each point count."""
+    rows = []
+    sizes = [spec.num_points] + ([n for n in NOISE_SIZES if n > spec.num_points] if spec.least_squares else [])
+    for n in sizes:
+        lam1, lam2 = (NOISE_LAMBDAS[1], None) if spec.single_lambda else NOISE_LAMBDAS
+        x1s, x2s, gts = synthetic.minimal_instances(n, count, lambda1=lam1, lambda2=lam2,
+                                                    noise_px=NOISE_PX, calibrated=spec.essential, seed=seed + n)
+        t0 = time.perf_counter()
+        result = solvers.batch(spec.name, x1s, x2s)
+        us = 1e6 * (time.perf_counter() - t0) / count
+        q = quantiles(closest_errors(*result, gts, essential=spec.essential).abs_lambda)
+        lam = f"{lam1}" if spec.single_lambda else f"{lam1}, {lam2}"
+        rows.append(f"| `{spec.name}` | {n} | {lam} | {q['median']:.4f} | {q['p95']:.4f} | {us:.1f} |")
+    return rows
+
+
+def noise_table(names: list[str], count: int, seed: int) -> str:
+    head = "| solver | points | λ | median abs λ err | p95 abs λ err | µs / solve |"
+    lines = [f"Noise: σ = {NOISE_PX} px on both images, {count} instances of the default protocol per row.",
+             "", head, "|" + "---|" * (head.count("|") - 1)]
+    for name in names:
+        lines += noise_rows(solvers.SOLVERS[name], count, seed)
+    return "\n".join(lines)
+
+
 def solution_count_lines(runs: list[SolverRun]) -> str:
     lines = []
     for r in runs:
@@ -243,11 +276,12 @@ def parse_args(argv=None):
     p.add_argument("--instances", type=int, default=10000, help="noise-free instances for stability")
     p.add_argument("--timing-instances", type=int, default=2000, help="instances timed (>= 2000 for the README)")
     p.add_argument("--out", type=Path, default=Path("bench_out/solvers"), help="directory for PNGs and results")
+    p.add_argument("--noise-instances", type=int, default=1000, help="instances per row of the σ = 1 px table")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--quick", action="store_true", help="smoke run: 300 instances, 300 timed")
     args = p.parse_args(argv)
     if args.quick:
-        args.instances, args.timing_instances = 300, 300
+        args.instances, args.timing_instances, args.noise_instances = 300, 300, 100
     names = [n for n in args.solvers.split(",") if n] or list(solvers.SOLVERS)
     unknown = [n for n in names if n not in solvers.SOLVERS]
     if unknown:
@@ -280,7 +314,8 @@ def main(argv=None) -> int:
         f"{list(LAMBDA_RANGE)} (normalized; calibrated for E solvers), log10 relative λ error of the closest "
         f"solution (absolute where λ = 0). Seed {args.seed}."
     )
-    report = "\n\n".join([header, markdown_table(runs), solution_count_lines(runs)])
+    noise = noise_table(args.names, args.noise_instances, args.seed) if args.noise_instances > 0 else ""
+    report = "\n\n".join([header, markdown_table(runs), solution_count_lines(runs), noise])
     print(report)
     (args.out / "results.md").write_text(report + "\n")
     (args.out / "results.json").write_text(json.dumps(

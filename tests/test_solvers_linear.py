@@ -121,8 +121,9 @@ def test_noisy_minimal_sample(name):
     16pt 0.26, 12pt 0.34, 9pt 0.26 (quartiles about 0.13 and 0.5-0.9). One
     minimal sample with 1 px noise pins λ only to a few tenths in this
     geometry — the 9-point values agree with an independent scipy QEP solve to
-    1e-8 — so the issue's 0.05 holds only with more points (next test); the
-    bounds here are about 2× the measurements.
+    1e-8 — so the issue's 0.05 holds only with more points, in least squares
+    (tests/test_least_squares_pencils.py); the bounds here are about 2× the
+    measurements.
     """
     case = "-0.2" if solvers.SOLVERS[name].single_lambda else "-0.2/-0.3"
     _, _, gts, result = solved(name, case, noise_px=1.0, count=300)
@@ -130,11 +131,3 @@ def test_noisy_minimal_sample(name):
     bound = {"f_l1l2_16pt": 0.5, "f_l1l2_12pt": 0.7, "f_l_9pt": 0.5}[name]
     q = quantiles(err.abs_lambda)
     assert q["median"] < bound, q
-
-
-def test_noisy_least_squares_meets_the_issue_bound():
-    """σ = 1 px: with 100 points the 16-point least-squares solver has median
-    |Δλ| < 0.05 (measured 0.014, 95th percentile 0.041)."""
-    _, _, gts, result = solved("f_l1l2_16pt", "-0.2/-0.3", noise_px=1.0, num_points=100, count=200)
-    q = quantiles(closest_errors(*result, gts).abs_lambda)
-    assert q["median"] < 0.05, q

@@ -17,10 +17,12 @@ const std::vector<SolverInfo>& solver_table() {
        "f_l1l2_9pt on a reduced template with a fixed (standard) basis; for benchmarking"},
       {"f_l1l2_16pt", 16, true, 1, false, false, f_l1l2_16pt,
        "F, lambda1, lambda2 from >= 16 points, linear least squares (seed 6.1.3 (iv))."},
-      {"f_l1l2_12pt", 12, false, 4, false, false, f_l1l2_12pt,
-       "F, lambda1, lambda2 from 12 points, generalized eigenvalue problem (seed 5, Eq. 26)."},
-      {"f_l_9pt", 9, false, 6, false, true, f_l_9pt,
-       "F and one lambda from 9 points, Fitzgibbon's quadratic eigenvalue problem."},
+      {"f_l1l2_12pt", 12, true, 4, false, false, f_l1l2_12pt,
+       "F, lambda1, lambda2 from 12 points, generalized eigenvalue problem (seed 5, Eq. 26); "
+       "from more points, its least-squares minimum of the algebraic error."},
+      {"f_l_9pt", 9, true, 6, false, true, f_l_9pt,
+       "F and one lambda from 9 points, Fitzgibbon's quadratic eigenvalue problem; "
+       "from more points, its least-squares minimum of the algebraic error."},
       {"e_l_6pt", 6, false, 52, true, true, e_l_6pt,
        "E + lambda, minimal 6-point Groebner-basis solver (seed 4.2) on calibrated coordinates: reduced template, basis selection, polished roots"},
       {"e_l_6pt_unpolished", 6, false, 52, true, true, e_l_6pt_unpolished,
