@@ -8,7 +8,9 @@ themselves):
   per-solve time, >= 2000 noise-free instances; in the same run the time of
   ``numpy.linalg.eigvals`` on a random 24 × 24 matrix and on a random S × S
   matrix, S the solver's maximal number of solutions (the size of its action
-  matrix), and the ratios to both. numpy runs single-threaded (BLAS threads
+  matrix), and the ratios to both; with ``--repeats R`` the whole side-by-side
+  timing runs R times and each ratio is the median with its range (the host's
+  noise, made visible). numpy runs single-threaded (BLAS threads
   are set to 1 before numpy is imported), as the C++ solvers do.
 * stability over ``--instances`` noise-free instances with λ1, λ2 uniform in
   [-0.8, 0.1] (equal for single-λ solvers; calibrated instances for E
@@ -129,11 +131,26 @@ def instances(spec: solvers.SolverSpec, count: int, seed: int):
     return _instance_cache[key]
 
 
-def run_solver(spec: solvers.SolverSpec, count: int, timing_instances: int, seed: int) -> SolverRun:
+def repeated_timing(name: str, x1s, x2s, timing_instances: int, ref_sizes: dict[str, int], repeats: int,
+                    rng: np.random.Generator) -> dict[str, float]:
+    """time_interleaved `repeats` times: the median of each time, and of each
+    ratio to a reference with its range over the repeats (``<key>_ratio``,
+    ``<key>_ratio_min``, ``<key>_ratio_max``)."""
+    runs = [time_interleaved(name, x1s, x2s, timing_instances, ref_sizes, rng) for _ in range(repeats)]
+    out = {key: float(np.median([r[key] for r in runs])) for key in runs[0]}
+    for key in ref_sizes:
+        ratios = [r["solve_us"] / r[key] for r in runs]
+        out |= {f"{key}_ratio": float(np.median(ratios)), f"{key}_ratio_min": min(ratios),
+                f"{key}_ratio_max": max(ratios)}
+    return out
+
+
+def run_solver(spec: solvers.SolverSpec, count: int, timing_instances: int, seed: int,
+               repeats: int = 1) -> SolverRun:
     x1s, x2s, gts = instances(spec, max(count, timing_instances), seed)
     rng = np.random.default_rng(seed)
-    timing = time_interleaved(spec.name, x1s, x2s, timing_instances,
-                              {"eig24_us": 24, "eigS_us": spec.max_solutions}, rng)
+    timing = repeated_timing(spec.name, x1s, x2s, timing_instances,
+                             {"eig24_us": 24, "eigS_us": spec.max_solutions}, repeats, rng)
     counts, mats, lams = solvers.batch(spec.name, x1s[:count], x2s[:count])
     errors = closest_errors(counts, mats, lams, gts[:count], essential=spec.essential)
     return SolverRun(spec, x1s[:count], x2s[:count], gts[:count], counts, mats, lams, errors, timing)
@@ -219,6 +236,12 @@ FIGURES = [figure_stability, figure_real_solutions]
 # ---------------------------------------------------------------- report
 
 
+def ratio_cell(t: dict[str, float], key: str) -> str:
+    """The median ratio, with its range when the timing was repeated."""
+    lo, hi = t[f"{key}_ratio_min"], t[f"{key}_ratio_max"]
+    return f"{t[f'{key}_ratio']:.2f}" + (f" ({lo:.2f}–{hi:.2f})" if hi > lo else "")
+
+
 def markdown_table(runs: list[SolverRun]) -> str:
     head = ("| solver | points | max sol. | µs / solve | eigvals 24×24 µs | ratio | eigvals S×S µs | ratio "
             "| median log10 err | p95 log10 err | err > 1e-6 | no solution | mean real sol. |")
@@ -228,7 +251,7 @@ def markdown_table(runs: list[SolverRun]) -> str:
         pts = f"{r.spec.num_points}+" if r.spec.least_squares else str(r.spec.num_points)
         lines.append(
             f"| `{r.name}` | {pts} | {r.spec.max_solutions} | {t['solve_us']:.1f} | {t['eig24_us']:.1f} "
-            f"| {t['solve_us'] / t['eig24_us']:.2f} | {t['eigS_us']:.1f} | {t['solve_us'] / t['eigS_us']:.2f} "
+            f"| {ratio_cell(t, 'eig24_us')} | {t['eigS_us']:.1f} | {ratio_cell(t, 'eigS_us')} "
             f"| {s['median_log10']:.1f} | {s['p95_log10']:.1f} | {100 * s['frac_above_1e-6']:.2f}% "
             f"| {100 * s['frac_no_solution']:.2f}% | {s['mean_real_solutions']:.2f} |"
         )
@@ -276,6 +299,8 @@ def parse_args(argv=None):
     p.add_argument("--instances", type=int, default=10000, help="noise-free instances for stability")
     p.add_argument("--timing-instances", type=int, default=2000, help="instances timed (>= 2000 for the README)")
     p.add_argument("--out", type=Path, default=Path("bench_out/solvers"), help="directory for PNGs and results")
+    p.add_argument("--repeats", type=int, default=1,
+                   help="repeat the side-by-side timing; ratios are then medians with their range")
     p.add_argument("--noise-instances", type=int, default=1000, help="instances per row of the σ = 1 px table")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--quick", action="store_true", help="smoke run: 300 instances, 300 timed")
@@ -286,8 +311,8 @@ def parse_args(argv=None):
     unknown = [n for n in names if n not in solvers.SOLVERS]
     if unknown:
         p.error(f"unknown solver(s) {', '.join(unknown)}; known: {', '.join(solvers.SOLVERS)}")
-    if args.instances < 1 or args.timing_instances < CHUNK:
-        p.error(f"--instances must be >= 1 and --timing-instances >= {CHUNK}")
+    if args.instances < 1 or args.timing_instances < CHUNK or args.repeats < 1:
+        p.error(f"--instances and --repeats must be >= 1 and --timing-instances >= {CHUNK}")
     args.names = names
     return args
 
@@ -300,7 +325,7 @@ def main(argv=None) -> int:
     runs = []
     for name in args.names:
         log.info("benchmarking %s", name)
-        run = run_solver(solvers.SOLVERS[name], args.instances, args.timing_instances, args.seed)
+        run = run_solver(solvers.SOLVERS[name], args.instances, args.timing_instances, args.seed, args.repeats)
         for fn in FIGURES + extra.get(name, []):
             fn(run, args.out)
         runs.append(run)
