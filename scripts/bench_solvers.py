@@ -20,7 +20,7 @@ themselves):
 * noise: at σ = 1 px (the default protocol geometry, ``--noise-instances``
   instances) the median and 95th percentile of |Δλ| (the larger of the two) of
   the closest solution, from a minimal sample and, for solvers that take more
-  points (least squares), from 30 and 100 points, with the µs per solve.
+  points (least squares), from 30, 50 and 100 points, with the µs per solve.
 * PNG figures in ``--out``: per solver the log10 λ error histogram (the
   seed's Figs. 3–4 at zero noise) and the real-solution counts (its Fig. 2),
   and all solvers' error histograms overlaid.
@@ -62,7 +62,7 @@ LAMBDA_RANGE = (-0.8, 0.1)
 CHUNK = 100
 NOISE_PX = 1.0
 NOISE_LAMBDAS = (-0.2, -0.3)  # as the seed's Fig. 3; the single-λ solvers get -0.3 (its Fig. 7)
-NOISE_SIZES = (30, 100)
+NOISE_SIZES = (30, 50, 100)
 
 
 @dataclass
