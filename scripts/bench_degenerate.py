@@ -1,8 +1,8 @@
-"""How the single-λ minimal solvers degrade on near-degenerate input (issue 4, item 5).
+"""How the solvers degrade on near-degenerate input (issue 4, item 5).
 
     python scripts/bench_degenerate.py [--count 200] [--solvers e_l_6pt,f_l_8pt]
 
-Four sweeps towards a degenerate configuration, each from a generic scene
+Five sweeps towards a degenerate configuration, each from a generic scene
 (random small rotation, points 2–4 units deep, one shared λ = -0.3 unless
 swept; calibrated = normalized coordinates, focal 1, so the ground truth is
 E = [t]x R for both solvers):
@@ -11,6 +11,10 @@ E = [t]x R for both solvers):
   baseline     length of the translation, 0.5 → 0 (pure rotation)
   lambda       the true λ, -0.3 → 0 (exactly undistorted)
   centre       radius of the image disc holding every point, 1 → 0.001
+  rotation     the rotation angle (rad), 0.3 → 0 (pure translation: F = [t]x,
+               F33 = 0, the chart singularity of the F33 = 1 solvers)
+
+Any solver of the table runs (the two-λ ones get λ1 = λ2).
 
 For every level: median log10 λ error of the closest solution (relative,
 absolute at λ = 0; tests/solver_metrics.py), the fraction above 1e-6, the
@@ -63,16 +67,17 @@ class Truth:
     lambda2_c = lambda1_n = lambda2_n = lambda1_c
 
 
-def scene(n, rng, *, thickness=1.0, baseline=0.5, lam=-0.3, radius=1.0):
+def scene(n, rng, *, thickness=1.0, baseline=0.5, lam=-0.3, radius=1.0, angle=None):
     """`n` correspondences of points whose undistorted images fill a disc of
-    `radius` in camera 1, at depth 3 ± thickness on a tilted plane."""
+    `radius` in camera 1, at depth 3 ± thickness on a tilted plane; the rotation
+    angle is random in [0.05, 0.3] unless given."""
     while True:
         a, b = rng.uniform(-0.3, 0.3, size=2)
         u = rng.uniform(-1.0, 1.0, size=(4 * n, 2))
         u = u[np.hypot(u[:, 0], u[:, 1]) < 1.0][:n]
         depth = 3.0 + a * u[:, 0] + b * u[:, 1] + thickness * rng.uniform(-1.0, 1.0, size=len(u))
         X = np.column_stack([radius * u * depth[:, None] / 1.5, depth])
-        R = rotation_matrix(rng.normal(size=3), rng.uniform(0.05, 0.3))
+        R = rotation_matrix(rng.normal(size=3), rng.uniform(0.05, 0.3) if angle is None else angle)
         d = rng.normal(size=3)
         t = baseline * d / np.linalg.norm(d)
         X2 = X @ R.T + t
@@ -89,6 +94,7 @@ SWEEPS = {
     "baseline": ("baseline", [0.5, 0.05, 5e-3, 5e-4, 5e-6, 0.0]),
     "lambda": ("lam", [-0.3, -0.03, -3e-3, -3e-4, -3e-6, 0.0]),
     "centre": ("radius", [1.0, 0.3, 0.1, 0.03, 0.01, 1e-3]),
+    "rotation": ("angle", [0.3, 0.1, 0.03, 0.01, 1e-3, 0.0]),
 }
 
 
