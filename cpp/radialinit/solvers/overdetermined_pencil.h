@@ -12,8 +12,8 @@
 // Starting points are the eigenvalues (real parts) of the square problem made of
 // the first K rows, exact on noise-free data (not T_0^T (sum_i lambda^i T_i): when
 // lambda = 0 fits exactly, T_0 is singular and that pencil is singular for every
-// lambda); Newton's method on c
-// polishes each one, with the derivatives of a simple eigenvalue
+// lambda). Newton's method on c polishes each one, with the derivatives of a
+// simple eigenvalue
 //   c' = w_0^T G' w_0,   c'' = w_0^T G'' w_0 + 2 sum_{j>0} (w_j^T G' w_0)^2 / (mu_0 - mu_j).
 #pragma once
 
