@@ -37,8 +37,11 @@ if(RADIALINIT_NATIVE)
   target_compile_options(_core PRIVATE -march=native)
 endif()
 if(RADIALINIT_SANITIZE)
-  target_compile_options(_core PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  target_link_options(_core PRIVATE -fsanitize=address,undefined)
+  # float-cast-overflow (an out-of-range double -> int cast) is not part of GCC's -fsanitize=undefined.
+  set(RADIALINIT_SANITIZERS address,undefined,float-cast-overflow)
+  target_compile_options(_core PRIVATE -fsanitize=${RADIALINIT_SANITIZERS} -fno-omit-frame-pointer
+                                       -fno-sanitize-recover=undefined,float-cast-overflow)
+  target_link_options(_core PRIVATE -fsanitize=${RADIALINIT_SANITIZERS})
 endif()
 
 install(TARGETS _core LIBRARY DESTINATION radialinit)

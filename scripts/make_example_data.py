@@ -4,6 +4,7 @@ with COLMAP-format ground truth, deterministically from a seed.
     python scripts/make_example_data.py                       # all scenes, full size
     python scripts/make_example_data.py --scene room_division --out /tmp/x
     python scripts/make_example_data.py --width 160 --height 120 --ss 1 --num-images 3 --out /tmp/tiny
+    python scripts/make_example_data.py --scene rig_fisheye --sift-report
 
 Each scene: ``<out>/<scene>/images/*.jpg`` and
 ``<out>/<scene>/ground_truth/{cameras,images,points3D}.txt`` (cam_from_world
@@ -13,7 +14,13 @@ poses; points3D empty). Scenes (see SCENES):
   (COLMAP SIMPLE_DIVISION), so the division model is exact;
 * ``courtyard_equidistant``: a sunlit courtyard seen through an equidistant
   fisheye (OPENCV_FISHEYE, k1..k4 = 0), for which the division model is only
-  an approximation, as with a real lens.
+  an approximation, as with a real lens;
+* ``rig_fisheye``: a head-mounted rig of four different fisheye lenses
+  (Kannala-Brandt and Mei unified, 145-200°, off-centre principal points),
+  10 frames at 30 Hz of a walking head in a cluttered room, with a moving
+  hand in front of two cameras, vignetting, noise and black borders;
+  ``images/camC/frame_FF.jpg`` (one camera per folder), ground truth with 4
+  cameras, and scene.json with the exact lenses and the rig.
 
 Textures are procedural (multi-scale noise, blobs, bricks, tiles, paving,
 wood, text-like marks) plus the photographs matplotlib ships in
@@ -34,15 +41,17 @@ import cv2
 import numpy as np
 from scipy.spatial import cKDTree
 
-from radialinit.render import (
+from radialinit.synthetic.render import (
     DirectionalLight,
     DivisionCamera,
     EquidistantCamera,
+    KannalaBrandtCamera,
     PointLight,
     Pose,
     Quad,
     Scene,
     Texture,
+    UnifiedCamera,
     box,
     photo,
     render,
@@ -51,6 +60,7 @@ from radialinit.render import (
 log = logging.getLogger("make_example_data")
 
 JPEG_QUALITY = 95
+RIG_JPEG_QUALITY = 95
 
 # ---------------------------------------------------------------- textures
 # All generators return float32 (h, w, 3) albedo in [0, 1].
@@ -392,7 +402,264 @@ def courtyard_path(n):
     return [_pose(e, y, pt, r) for e, y, pt, r in zip(eyes, yaw, pitch, roll)]
 
 
-SCENES = ["room_division", "courtyard_equidistant"]
+# ------------------------------------------------------------- the rig scene
+# A head-mounted 4-camera fisheye rig (as on a VR headset). The rig frame is the
+# head's: x right, y down, z forward, origin between the eyes.
+
+RIG_SIZE = 512  # square images at --width 640; scales with the width
+RIG_FPS = 30.0
+HAND_SIZES = ((0.1, 0.03, 0.2), (0.075, 0.065, 0.24))  # palm and fingers, forearm (width, thickness, length)
+
+
+@dataclass
+class RigCamera:
+    """One camera of the rig: its lens and ``cam_from_rig`` (fixed)."""
+
+    name: str
+    camera: object
+    cam_from_rig: Pose
+
+
+def rig_lenses(size: int = RIG_SIZE) -> list:
+    """The four lenses, all different, none a division lens, fields of view
+    145-200°, principal points 7-14 px off the centre; focal lengths scale
+    with ``size``."""
+    s, c = size / RIG_SIZE, size / 2
+    return [
+        KannalaBrandtCamera(size, size, 252.0 * s, 252.5 * s, c + 6.3 * s, c - 4.1 * s,
+                            0.035, -0.012, 0.004, -0.0008, fov_limit_deg=145.0),
+        UnifiedCamera(size, size, 306.0 * s, 305.4 * s, c - 9.2 * s, c + 7.7 * s, 1.13, -0.25, 0.01,
+                      fov_limit_deg=200.0),
+        KannalaBrandtCamera(size, size, 176.0 * s, 175.6 * s, c + 4.4 * s, c + 11.8 * s,
+                            -0.02, 0.004, -0.0015, 0.0002, fov_limit_deg=180.0),
+        UnifiedCamera(size, size, 290.0 * s, 290.9 * s, c - 13.1 * s, c - 5.2 * s, 0.85, -0.05, 0.01,
+                      fov_limit_deg=165.0),
+    ]
+
+
+def _cam_from_rig(position, yaw_deg, pitch_down_deg, roll_deg) -> Pose:
+    """A camera at ``position`` (rig frame) looking ``yaw_deg`` to the right and
+    ``pitch_down_deg`` down, rolled by ``roll_deg``."""
+    yaw, pitch = np.radians(yaw_deg), np.radians(pitch_down_deg)
+    axis = np.array([np.sin(yaw) * np.cos(pitch), np.sin(pitch), np.cos(yaw) * np.cos(pitch)])
+    return Pose.look_at(position, np.asarray(position) + axis, up=(0.0, -1.0, 0.0), roll_deg=roll_deg)
+
+
+def rig_cameras(size: int = RIG_SIZE) -> list:
+    """The rig: two cameras looking forward-left / forward-right (yaw ∓40°,
+    pitched down 12-15°) and two looking sideways-down (yaw ∓90°, 40-48°
+    down), 15-19 cm apart."""
+    mounts = [((-0.075, -0.020, 0.060), -40.0, 15.0, 3.0),
+              ((0.075, -0.018, 0.058), 38.0, 12.0, -4.0),
+              ((-0.095, 0.025, 0.000), -95.0, 40.0, 8.0),
+              ((0.095, 0.030, 0.005), 88.0, 48.0, -6.0)]
+    return [RigCamera(f"cam{i}", lens, _cam_from_rig(*m)) for i, (lens, m) in enumerate(zip(rig_lenses(size), mounts))]
+
+
+def rig_path(n: int = 10) -> list:
+    """``rig_from_world`` of ``n`` frames at 30 Hz of a walking head: about
+    1.75 cm forward per frame with a little sway and bob, and a smooth
+    yaw / pitch / roll wobble of 3-4° per frame."""
+    i = np.arange(n, dtype=float)
+    yaw = np.radians(5.0 + 2.7 * i + 1.0 * np.sin(0.9 * i))
+    pitch = np.radians(-6.0 + 3.0 * np.sin(0.7 * i + 0.3))
+    roll = 3.0 * np.sin(0.8 * i + 1.0)
+    heading = np.column_stack([np.cos(yaw), np.sin(yaw), np.zeros(n)])
+    side = np.column_stack([-np.sin(yaw), np.cos(yaw), np.zeros(n)])
+    steps = 0.0175 * heading + 0.002 * np.sin(1.3 * i)[:, None] * side
+    steps[:, 2] = 0.002 * np.cos(2.1 * i)
+    eyes = np.array([2.35, 1.95, 1.62]) + np.vstack([np.zeros(3), np.cumsum(steps[:-1], axis=0)])
+    return [_pose(e, y, p, r) for e, y, p, r in zip(eyes, yaw, pitch, roll)]
+
+
+def compose(a: Pose, b: Pose) -> Pose:
+    """``a ∘ b``: e.g. cam_from_rig ∘ rig_from_world = cam_from_world."""
+    return Pose(R=a.R @ b.R, t=a.R @ b.t + a.t)
+
+
+def rig_poses(cameras, frames) -> list:
+    """cam_from_world of every camera (outer) at every frame (inner)."""
+    return [[compose(c.cam_from_rig, f) for f in frames] for c in cameras]
+
+
+def oriented_box(center, size, R, textures) -> list:
+    """:func:`box` rotated by ``R`` (world from box) about its centre."""
+    c = np.asarray(center, dtype=float)
+    return [Quad(R @ q.origin + c, R @ q.edge_u, R @ q.edge_v, q.texture) for q in box((0, 0, 0), size, 0.0, textures)]
+
+
+def hand_textures(rng, px_per_m, palm, arm):
+    """A patterned glove and a striped sleeve, both rich in texture."""
+    def glove(h, w):
+        img = tint(noise(rng, h, w, 4, 5), (0.18, 0.1, 0.06), (0.6, 0.38, 0.26))
+        return marks(rng, blobs(rng, img, 14, 2, max(3, w // 5)), 5, (0.3, 0.6))
+
+    def sleeve(h, w):
+        img = tint(noise(rng, h, w, 3, 5), (0.04, 0.06, 0.16), (0.2, 0.26, 0.5))
+        for y in range(0, h, max(4, h // 7)):
+            img[y : y + max(1, h // 40)] = (0.55, 0.5, 0.15)
+        return marks(rng, img, 3, (0.3, 0.6), (0.7, 0.7, 0.7))
+
+    return box_textures(rng, palm, px_per_m, glove), box_textures(rng, arm, px_per_m, sleeve)
+
+
+def hand(frame_index, frames, textures) -> list:
+    """The moving occluder: a raised gloved hand (fingers up, the back of
+    the hand towards the head) on a forearm, its wrist sweeping from the front
+    of the head to its lower right 0.2-0.5 m away, across the views of the
+    forward-right and right-down cameras. It moves and turns
+    independently of the head: its path is fixed to the first frame's head
+    orientation and only carried along by the head's translation."""
+    s = frame_index / max(len(frames) - 1, 1)
+    world_from_rig0 = frames[0].R.T
+    wrist = np.array([0.04 + 0.27 * s, 0.15 + 0.06 * s + 0.02 * np.sin(4 * s), 0.25 - 0.08 * s])
+    fingers = np.array([0.3 * np.sin(3 * s), -1.0, 0.35])
+    elbow = np.array([0.15, 1.0, -0.5])
+    (palm, arm), head = HAND_SIZES, frames[frame_index].center
+
+    def segment(direction, size, roll_deg, tex):
+        d = direction / np.linalg.norm(direction)
+        rig_from_box = Pose.look_at(wrist, wrist + d, up=(0.0, 0.0, -1.0), roll_deg=roll_deg).R.T
+        centre = wrist + 0.5 * size[2] * d
+        return oriented_box(head + world_from_rig0 @ centre, size, world_from_rig0 @ rig_from_box, tex)
+
+    return [segment(fingers, palm, 15 - 35 * s, textures[0]), segment(elbow, arm, 5 - 10 * s, textures[1])]
+
+
+def rig_room_scene(rng, photos, tex_px_per_m=200, near_px_per_m=400) -> Scene:
+    """:func:`room_scene` with clutter close to the walking head: a counter
+    on its right with things on it, and stacks on the table to its left."""
+    scene = room_scene(rng, photos, tex_px_per_m)
+    p = near_px_per_m
+    makers = {
+        "counter": lambda h, w: marks(rng, blobs(rng, tiles(rng, h, w, p, 0.1, 0.004), 30, 3, 30, (0.2, 0.6)), 20),
+        "things": lambda h, w: decorate(rng, blobs(rng, plaster(rng, h, w, random_colour(rng, 0.3, 0.9)), 12, 3, 20),
+                                        p, photos, 1, 6),
+        "books": lambda h, w: marks(rng, blobs(rng, wood(rng, h, w, random_colour(rng, 0.2, 0.8), 12), 8, 2, 10), 8),
+    }
+    clutter = [  # centre, size, yaw, texture maker
+        ((2.9, 1.25, 0.475), (2.6, 0.6, 0.95), 0, "counter"),
+        ((2.55, 1.45, 1.06), (0.22, 0.18, 0.22), 15, "things"),
+        ((2.95, 1.38, 1.1), (0.3, 0.2, 0.3), -20, "books"),
+        ((3.35, 1.48, 1.04), (0.16, 0.16, 0.18), 40, "things"),
+        ((3.8, 1.3, 1.2), (0.25, 0.25, 0.5), 5, "things"),
+        ((2.9, 2.65, 0.87), (0.35, 0.25, 0.24), 25, "books"),
+        ((3.5, 2.75, 0.9), (0.3, 0.3, 0.3), -5, "things"),
+    ]
+    for centre, size, yaw, kind in clutter:
+        scene.objects.append(box(centre, size, yaw, box_textures(rng, size, p, makers[kind])))
+    return scene
+
+
+def generate_rig(out: Path, seed: int = 0, width: int = 640, num_images: int = 10, ss: int = 3) -> dict:
+    """Render the rig scene into ``out/rig_fisheye``: images/camC/frame_FF.jpg,
+    the COLMAP ground truth (4 cameras) and its description."""
+    name = "rig_fisheye"
+    size = int(round(RIG_SIZE * width / 640))
+    cameras, frames = rig_cameras(size), rig_path(num_images)
+    rng = np.random.default_rng([seed, SCENES.index(name)])
+    photos = sample_photos()
+    base = rig_room_scene(rng, photos, texture_density(200, width), texture_density(400, width))
+    hand_tex = hand_textures(rng, texture_density(600, width), *HAND_SIZES)
+    poses = rig_poses(cameras, frames)
+    names, image_poses, camera_ids = [], [], []
+    for i in range(len(frames)):
+        scene = Scene(objects=base.objects + hand(i, frames, hand_tex), lights=base.lights, ambient=base.ambient)
+        for c, cam in enumerate(cameras):
+            fname = f"{cam.name}/frame_{i:02d}.jpg"
+            (out / name / "images" / cam.name).mkdir(parents=True, exist_ok=True)
+            lens = cam.camera
+            radiance = render(scene, lens, poses[c][i], ss=ss)
+            img = photo(radiance, 1.0, vignetting=0.5, noise_std=2.0, rng=np.random.default_rng([seed, c, i, 7]),
+                        center=(lens.cx, lens.cy), radius=lens.image_circle_radius)
+            cv2.imwrite(str(out / name / "images" / fname), img[:, :, ::-1],
+                        [cv2.IMWRITE_JPEG_QUALITY, RIG_JPEG_QUALITY])
+            log.info("%s: %s", name, fname)
+    for c, cam in enumerate(cameras):
+        for i in range(len(frames)):
+            names.append(f"{cam.name}/frame_{i:02d}.jpg")
+            image_poses.append(poses[c][i])
+            camera_ids.append(c + 1)
+    write_ground_truth(out / name / "ground_truth", [c.camera for c in cameras], image_poses, names, camera_ids)
+    return rig_info(cameras, frames, size, seed, ss)
+
+
+def _pose_dict(pose: Pose) -> dict:
+    return {"qvec_wxyz": [float(v) for v in pose.quaternion_wxyz()], "tvec": [float(v) for v in pose.t]}
+
+
+def _lens_dict(camera) -> dict:
+    if isinstance(camera, UnifiedCamera):
+        keys = ("fx", "fy", "cx", "cy", "xi", "k1", "k2")
+        return {"model": "unified_mei", "params": {k: float(getattr(camera, k)) for k in keys},
+                "equations": "m = (xs, ys) / (zs + xi) for the unit ray (xs, ys, zs); "
+                             "x0 = m (1 + k1 |m|^2 + k2 |m|^4); pixel = (fx x0 + cx, fy y0 + cy)"}
+    keys = ("fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4")
+    return {"model": "kannala_brandt4", "params": {k: float(getattr(camera, k)) for k in keys},
+            "equations": "theta_d = theta (1 + k1 theta^2 + k2 theta^4 + k3 theta^6 + k4 theta^8); "
+                         "pixel = (fx theta_d X / rho + cx, fy theta_d Y / rho + cy), rho = |(X, Y)|"}
+
+
+def _colmap_dict(camera) -> dict:
+    d = {"model": camera.colmap_model, "params": [float(v) for v in camera.colmap_params]}
+    if isinstance(camera, UnifiedCamera):
+        fit, err = camera.opencv_fisheye_fit(89.0)
+        t, phi = np.meshgrid(np.linspace(0.0, camera.theta_max, 500), np.linspace(0, 2 * np.pi, 16))
+        rays = np.stack([np.sin(t) * np.cos(phi), np.sin(t) * np.sin(phi), np.cos(t)], axis=-1).reshape(-1, 3)
+        full = np.abs(fit.project(rays) - camera.project(rays)).max()
+        d.update(exact=False, fit="least squares of the projection over 0 <= theta <= 89 deg",
+                 fit_max_px_error=round(err, 4), fit_max_px_error_to_theta_max=round(float(full), 2))
+    else:
+        d.update(exact=True, fit_max_px_error=0.0)
+    return d
+
+
+def rig_info(cameras, frames, size, seed, ss) -> dict:
+    """scene.json of the rig scene."""
+    centres = np.array([f.center for f in frames])
+    rel = [compose(b, Pose(a.R.T, -a.R.T @ a.t)) for a, b in zip(frames[:-1], frames[1:])]
+    angles = [np.degrees(np.arccos(np.clip((np.trace(p.R) - 1) / 2, -1, 1))) for p in rel]
+    cams = []
+    for c in cameras:
+        lens = c.camera
+        rig_from_cam = Pose(c.cam_from_rig.R.T, -c.cam_from_rig.R.T @ c.cam_from_rig.t)
+        cams.append({
+            "name": c.name,
+            "camera_id": len(cams) + 1,
+            "lens": _lens_dict(lens),
+            "principal_point": [lens.cx, lens.cy],
+            "principal_point_offset_px": [round(lens.cx - size / 2, 3), round(lens.cy - size / 2, 3)],
+            "fov_deg": {k: round(v, 1) for k, v in lens.fov_deg().items()},
+            "image_circle_radius_px": round(lens.image_circle_radius, 1),
+            "colmap": _colmap_dict(lens),
+            "rig_from_camera": {"R": np.round(rig_from_cam.R, 12).tolist(), "t": [float(v) for v in rig_from_cam.t]},
+            "best_division_fit": division_fit(lens, max_theta_deg=89.0),
+        })
+    return {
+        "scene": "rig_fisheye",
+        "description": "a head-mounted 4-camera fisheye rig walking through a furnished room (7 x 5 x 2.8 m) with "
+                       "clutter 0.5 m away; a moving hand occludes the right cameras",
+        "width": size,
+        "height": size,
+        "num_frames": len(frames),
+        "frame_rate_hz": RIG_FPS,
+        "num_images": len(frames) * len(cameras),
+        "rig_frame": "head: x right, y down, z forward (metres); X_rig = R X_cam + t",
+        "cameras": cams,
+        "frames": [{"index": i, "rig_from_world": _pose_dict(f)} for i, f in enumerate(frames)],
+        "motion": {
+            "translation_per_frame_m": [round(float(v), 4) for v in np.linalg.norm(np.diff(centres, axis=0), axis=1)],
+            "rotation_per_frame_deg": [round(float(v), 2) for v in angles],
+            "path_length_m": round(float(np.linalg.norm(np.diff(centres, axis=0), axis=1).sum()), 3),
+        },
+        "seed": seed,
+        "supersampling": ss,
+        "jpeg_quality": RIG_JPEG_QUALITY,
+        "photo": {"vignetting": "1 - 0.5 (r / image circle radius)^4", "noise_std": 2.0},
+    }
+
+SINGLE_CAMERA_SCENES = ["room_division", "courtyard_equidistant"]
+SCENES = SINGLE_CAMERA_SCENES + ["rig_fisheye"]
 
 
 def scene_camera(name: str, width: int = 640, height: int = 480):
@@ -402,14 +669,14 @@ def scene_camera(name: str, width: int = 640, height: int = 480):
         return DivisionCamera(width, height, 300.0 * s, width / 2, height / 2, k=-0.36)
     if name == "courtyard_equidistant":
         return EquidistantCamera(width, height, 290.0 * s, width / 2, height / 2)
-    raise ValueError(f"scene must be one of {SCENES}, got {name!r}")
+    raise ValueError(f"scene must be one of {SINGLE_CAMERA_SCENES} (rig_fisheye: rig_cameras), got {name!r}")
 
 
 def scene_poses(name: str, num_images: int = 12) -> list:
     """The true cam_from_world poses of scene ``name``."""
     paths = {"room_division": room_path, "courtyard_equidistant": courtyard_path}
     if name not in paths:
-        raise ValueError(f"scene must be one of {SCENES}, got {name!r}")
+        raise ValueError(f"scene must be one of {SINGLE_CAMERA_SCENES} (rig_fisheye: rig_poses), got {name!r}")
     return paths[name](num_images)
 
 
@@ -435,24 +702,29 @@ def build(name: str, seed: int, width: int, height: int, num_images: int) -> Sce
 # ------------------------------------------------------------------ output
 
 
-def write_ground_truth(gt_dir: Path, camera, poses, names):
-    """COLMAP text model: one camera, one image per pose, no points."""
+def write_ground_truth(gt_dir: Path, cameras, poses, names, camera_ids=None):
+    """COLMAP text model: the camera (or list of cameras, ids 1, 2, ...), one
+    image per pose (of camera ``camera_ids[i]``, default 1), no points."""
     gt_dir.mkdir(parents=True, exist_ok=True)
-    params = " ".join(repr(float(v)) for v in camera.colmap_params)
+    cameras = cameras if isinstance(cameras, (list, tuple)) else [cameras]
+    camera_ids = camera_ids or [1] * len(poses)
+    rows = []
+    for cid, camera in enumerate(cameras, start=1):
+        params = " ".join(repr(float(v)) for v in camera.colmap_params)
+        rows.append(f"{cid} {camera.colmap_model} {camera.width} {camera.height} {params}\n")
     (gt_dir / "cameras.txt").write_text(
         "# Camera list with one line of data per camera:\n"
-        "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
-        f"1 {camera.colmap_model} {camera.width} {camera.height} {params}\n"
+        "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n" + "".join(rows)
     )
     lines = [
         "# Image list with two lines of data per image:",
         "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME",
         "#   POINTS2D[] as (X, Y, POINT3D_ID)",
     ]
-    for i, (pose, name) in enumerate(zip(poses, names), start=1):
+    for i, (pose, name, cid) in enumerate(zip(poses, names, camera_ids), start=1):
         q = " ".join(repr(float(v)) for v in pose.quaternion_wxyz())
         t = " ".join(repr(float(v)) for v in pose.t)
-        lines += [f"{i} {q} {t} 1 {name}", ""]
+        lines += [f"{i} {q} {t} {cid} {name}", ""]
     (gt_dir / "images.txt").write_text("\n".join(lines) + "\n")
     (gt_dir / "points3D.txt").write_text(
         "# 3D point list with one line of data per point:\n"
@@ -460,15 +732,22 @@ def write_ground_truth(gt_dir: Path, camera, poses, names):
     )
 
 
-def division_fit(camera, step: int = 4) -> dict:
+def division_fit(camera, step: int = 4, max_theta_deg: float | None = None) -> dict:
     """The SIMPLE_DIVISION camera (same principal point) whose viewing rays
     best fit ``camera``'s over the image (least squares in ray angle), and its
-    residual ray-angle error in degrees: the best a division model can do."""
+    residual ray-angle error in degrees: the best a division model can do.
+    Only pixels inside the image circle count, and with ``max_theta_deg``
+    only those whose ray is at most that far off the axis; ``lambda_n`` is k
+    in the project's normalisation, ``k (s / f)²`` with ``s = max(w, h) / 2``."""
     from scipy.optimize import least_squares
 
     xs, ys = np.meshgrid(np.arange(0, camera.width, step) + 0.5, np.arange(0, camera.height, step) + 0.5)
     x = np.column_stack([xs.ravel(), ys.ravel()])
+    x = x[camera.valid(x)]
     true_rays = camera.unproject(x)
+    if max_theta_deg is not None:
+        keep = true_rays[:, 2] >= np.cos(np.radians(max_theta_deg))
+        x, true_rays = x[keep], true_rays[keep]
 
     def rays(p):
         return DivisionCamera(camera.width, camera.height, p[0], camera.cx, camera.cy, k=p[1]).unproject(x)
@@ -476,16 +755,21 @@ def division_fit(camera, step: int = 4) -> dict:
     def residuals(p):  # signed differences of the angle off the axis: smooth for the solver
         return np.degrees(np.arccos(np.clip(rays(p)[:, 2], -1, 1)) - np.arccos(np.clip(true_rays[:, 2], -1, 1)))
 
-    p = least_squares(residuals, [camera.f, -0.3]).x
+    f0 = getattr(camera, "f", None) or float(np.sqrt(camera.fx * camera.fy))
+    p = least_squares(residuals, [f0, -0.3]).x
     err = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", rays(p), true_rays), -1, 1)))
+    s = max(camera.width, camera.height) / 2
     return {"f": round(float(p[0]), 3), "k": round(float(p[1]), 5), "mean_ray_error_deg": round(float(err.mean()), 3),
-            "max_ray_error_deg": round(float(err.max()), 3)}
+            "max_ray_error_deg": round(float(err.max()), 3), "lambda_n": round(float(p[1] * (s / p[0]) ** 2), 4)}
 
 
-def generate(name: str, out: Path, seed: int = 0, width: int = 640, height: int = 480, num_images: int = 12,
+def generate(name: str, out: Path, seed: int = 0, width: int = 640, height: int = 480, num_images: int | None = None,
              ss: int = 3) -> dict:
-    """Render scene ``name`` into ``out/name`` and return its description."""
-    spec = build(name, seed, width, height, num_images)
+    """Render scene ``name`` into ``out/name`` and return its description
+    (``num_images`` by default 12, for the rig 10 frames of 4 images)."""
+    if name == "rig_fisheye":
+        return generate_rig(out, seed, width, num_images or 10, ss)
+    spec = build(name, seed, width, height, num_images or 12)
     img_dir = out / name / "images"
     img_dir.mkdir(parents=True, exist_ok=True)
     names = [f"{name.split('_')[0]}_{i:02d}.jpg" for i in range(len(spec.poses))]
@@ -513,22 +797,26 @@ def generate(name: str, out: Path, seed: int = 0, width: int = 640, height: int 
     }
 
 
-def sift_report(scene_dir: Path, work_dir: Path, num_threads: int = 2) -> dict:
+def sift_report(scene_dir: Path, work_dir: Path, num_threads: int = 2, cameras=None) -> dict:
     """pycolmap SIFT on a generated scene: keypoints per image and, per pair,
     raw matches, inliers of COLMAP's default verification (no focal prior), and
     matches consistent with the ground truth (angular epipolar error of the true
-    rays under the true relative pose below 0.25°)."""
+    rays under the true relative pose below 0.25°). Images in subfolders get a
+    camera per folder. ``cameras``: {camera_id: camera with ``unproject``} for
+    the true rays (default: the ground truth's COLMAP cameras)."""
     import pycolmap
 
     gt = pycolmap.Reconstruction(str(scene_dir / "ground_truth"))
     db_path = work_dir / f"{scene_dir.name}.db"
     db_path.unlink(missing_ok=True)
-    pycolmap.extract_features(db_path, scene_dir / "images", camera_mode=pycolmap.CameraMode.SINGLE,
+    per_folder = any(p.is_dir() for p in (scene_dir / "images").iterdir())
+    mode = pycolmap.CameraMode.PER_FOLDER if per_folder else pycolmap.CameraMode.SINGLE
+    pycolmap.extract_features(db_path, scene_dir / "images", camera_mode=mode,
                               extraction_options=pycolmap.FeatureExtractionOptions(num_threads=num_threads),
                               device=pycolmap.Device.cpu)
     pycolmap.match_exhaustive(db_path, matching_options=pycolmap.FeatureMatchingOptions(num_threads=num_threads),
                               device=pycolmap.Device.cpu)
-    gt_camera = next(iter(gt.cameras.values()))
+    rays = {cid: (cameras[cid].unproject if cameras else cam.cam_ray_from_img) for cid, cam in gt.cameras.items()}
     gt_images = {im.name: im for im in gt.images.values()}
     with pycolmap.Database.open(db_path) as db:
         images = {im.image_id: im.name for im in db.read_all_images()}
@@ -541,39 +829,60 @@ def sift_report(scene_dir: Path, work_dir: Path, num_threads: int = 2) -> dict:
                     continue
                 m = db.read_matches(i, j)
                 inliers = len(db.read_two_view_geometry(i, j).inlier_matches)
-                good = _gt_consistent(gt_camera, gt_images[images[i]], gt_images[images[j]],
+                im1, im2 = gt_images[images[i]], gt_images[images[j]]
+                good = _gt_consistent(rays[im1.camera_id], rays[im2.camera_id], im1, im2,
                                       keypoints[i][m[:, 0]], keypoints[j][m[:, 1]])
                 pairs.append({"pair": (images[i], images[j]), "matches": len(m), "verified_inliers": inliers,
                               "gt_consistent": int(good)})
     return {"keypoints": {images[i]: len(k) for i, k in keypoints.items()}, "pairs": pairs}
 
 
-def _gt_consistent(camera, im1, im2, x1, x2, max_deg=0.25) -> int:
-    """Matches whose true rays satisfy the true epipolar constraint within
-    ``max_deg`` (angle between a ray and the other ray's epipolar plane)."""
+def _gt_consistent(rays1, rays2, im1, im2, x1, x2, max_deg=0.25) -> int:
+    """Matches whose true rays (``rays1(x1)``, ``rays2(x2)``) satisfy the true
+    epipolar constraint within ``max_deg`` (angle between a ray and the other
+    ray's epipolar plane)."""
     if len(x1) == 0:
         return 0
     rel = im2.cam_from_world() * im1.cam_from_world().inverse()
     R, t = rel.rotation.matrix(), rel.translation
-    r1 = camera.cam_ray_from_img(x1) @ R.T
-    r2 = camera.cam_ray_from_img(x2)
+    r1 = rays1(x1) @ R.T
+    r2 = rays2(x2)
     normals = np.cross(np.broadcast_to(t, r1.shape), r1)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     err = np.degrees(np.abs(np.arcsin(np.clip(np.einsum("ij,ij->i", normals, r2), -1, 1))))
     return int(np.sum(err < max_deg))
 
 
+def _folder_and_index(name: str) -> tuple:
+    """("camC", F) of "camC/frame_FF.jpg", ("", N) of "room_NN.jpg"."""
+    path = Path(name)
+    return str(path.parent), int("".join(ch for ch in path.stem if ch.isdigit()))
+
+
 def print_sift_report(report: dict) -> None:
     k = np.array(list(report["keypoints"].values()))
     print(f"  keypoints per image: min {k.min()} median {int(np.median(k))} max {k.max()}")
-    names = sorted(report["keypoints"])
-    step = {(a, b): abs(names.index(a) - names.index(b)) for a in names for b in names}
-    for gap in (1, 2, 4):
-        rows = [p for p in report["pairs"] if step[tuple(p["pair"])] == gap]
+    folders = sorted({_folder_and_index(n)[0] for n in report["keypoints"]})
+    if len(folders) > 1:
+        for f in folders:
+            kf = np.array([v for n, v in report["keypoints"].items() if _folder_and_index(n)[0] == f])
+            print(f"    {f}: min {kf.min()} median {int(np.median(kf))} max {kf.max()}")
+
+    def gap(pair):
+        (fa, ia), (fb, ib) = (_folder_and_index(n) for n in pair)
+        return abs(ia - ib) if fa == fb else None
+
+    groups = [("1 apart", lambda g: g == 1), ("2 apart", lambda g: g == 2), ("4 apart", lambda g: g == 4),
+              ("4-8 apart", lambda g: g is not None and 4 <= g <= 8)]
+    if len(folders) > 1:
+        groups.append(("across cameras", lambda g: g is None))
+    for label, test in groups:
+        rows = [p for p in report["pairs"] if test(gap(p["pair"]))]
         if rows:
             for key in ("matches", "verified_inliers", "gt_consistent"):
                 v = np.array([p[key] for p in rows])
-                print(f"  pairs {gap} apart ({len(rows)}): {key:16s} min {v.min():5d} median {int(np.median(v)):5d} max {v.max():5d}")
+                print(f"  pairs {label} ({len(rows)}): {key:16s} min {v.min():5d} median {int(np.median(v)):5d} "
+                      f"max {v.max():5d} sum {v.sum():6d}")
     v = np.array([p["verified_inliers"] for p in report["pairs"]])
     print(f"  all {len(v)} pairs: verified_inliers >= 100 in {int((v >= 100).sum())}, median {int(np.median(v))}")
 
@@ -584,9 +893,11 @@ def main(argv=None) -> int:
                     help="output folder (default: the repository's example_data/)")
     ap.add_argument("--scene", choices=SCENES, action="append", help="scene to make (repeatable; default: all)")
     ap.add_argument("--seed", type=int, default=0, help="random seed of textures and sensor noise")
-    ap.add_argument("--width", type=int, default=640, help="image width in pixels (intrinsics scale with it)")
+    ap.add_argument("--width", type=int, default=640,
+                    help="image width in pixels (intrinsics scale with it; rig_fisheye: square, 0.8 x width)")
     ap.add_argument("--height", type=int, default=480, help="image height in pixels")
-    ap.add_argument("--num-images", type=int, default=12, help="images per scene")
+    ap.add_argument("--num-images", type=int, default=None,
+                    help="images per scene (default 12; rig_fisheye: frames, default 10)")
     ap.add_argument("--ss", type=int, default=3, help="supersampling: ss x ss rays per pixel")
     ap.add_argument("--quiet", action="store_true", help="no progress messages")
     ap.add_argument("--sift-report", action="store_true",
@@ -603,7 +914,9 @@ def main(argv=None) -> int:
         with tempfile.TemporaryDirectory() as tmp:
             for info in infos:
                 print(info["scene"])
-                print_sift_report(sift_report(args.out / info["scene"], Path(tmp)))
+                cams = ({i: c.camera for i, c in enumerate(rig_cameras(info["width"]), start=1)}
+                        if info["scene"] == "rig_fisheye" else None)
+                print_sift_report(sift_report(args.out / info["scene"], Path(tmp), cameras=cams))
     return 0
 
 

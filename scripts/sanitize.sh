@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Build radialinit._core with AddressSanitizer + UndefinedBehaviorSanitizer
-# (cpp/CMakeLists.txt option RADIALINIT_SANITIZE) into its own venv and build
-# directory, then run the solver and estimator tests under the sanitizers
-# (and, with --fuzz N, N fuzz calls of scripts/fuzz_solvers.py).
+# Build radialinit._core with AddressSanitizer + UndefinedBehaviorSanitizer,
+# float-cast-overflow included (cpp/CMakeLists.txt option RADIALINIT_SANITIZE)
+# into its own venv and build directory, then run the solver and estimator tests
+# under the sanitizers (and, with --fuzz N, N fuzz calls of scripts/fuzz_solvers.py).
 #
 #   scripts/sanitize.sh                   # build (incremental after the first time) + tests
 #   scripts/sanitize.sh --fuzz 20000      # ... + 20 000 fuzz calls
+#   scripts/sanitize.sh --tests "tests/test_two_view.py tests/test_ransac_stopping.py"
+#                                         # only these test files (default: solvers + estimators)
 #   scripts/sanitize.sh -- -k f_l_9pt     # extra pytest arguments after --
 #
 # Environment: ASAN_VENV (default $TMPDIR/radialinit-asan/venv), ASAN_BUILD_DIR
@@ -20,11 +22,13 @@ BUILD="${ASAN_BUILD_DIR:-$WORK/build}"
 REPORTS="$WORK/reports"
 FUZZ_CALLS=0
 PYTEST_EXTRA=()
+TEST_FILES=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --fuzz) FUZZ_CALLS="$2"; shift 2 ;;
+    --tests) TEST_FILES="$2"; shift 2 ;;
     --) shift; PYTEST_EXTRA=("$@"); break ;;
-    *) echo "usage: $0 [--fuzz N] [-- pytest args]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--fuzz N] [--tests \"FILE...\"] [-- pytest args]" >&2; exit 2 ;;
   esac
 done
 
@@ -55,6 +59,11 @@ if ! nm -D "$CORE" | grep __asan_ >/dev/null; then
   echo "error: $CORE is not instrumented (no __asan_ symbols)" >&2
   exit 1
 fi
+# GCC's -fsanitize=undefined leaves out float-cast-overflow: check that the build has it.
+if ! nm -D "$CORE" | grep __ubsan_handle_float_cast_overflow >/dev/null; then
+  echo "error: $CORE is not instrumented for float-cast-overflow" >&2
+  exit 1
+fi
 echo "== instrumented extension: $CORE"
 
 rm -rf "$REPORTS"
@@ -66,10 +75,14 @@ export PYTHONMALLOC=malloc  # let ASan see Python's and numpy's heap too
 
 cd "$ROOT"
 TESTS=()
-for t in tests/test_solvers*.py tests/test_two_view*.py tests/test_robust*.py tests/test_properties.py \
-         tests/test_public_validation.py; do
-  [[ -f "$t" ]] && TESTS+=("$t")
-done
+if [[ -n "$TEST_FILES" ]]; then
+  read -r -a TESTS <<<"$TEST_FILES"
+else
+  for t in tests/test_solvers*.py tests/test_two_view*.py tests/test_robust*.py tests/test_ransac*.py \
+           tests/test_properties.py tests/test_public_validation.py; do
+    [[ -f "$t" ]] && TESTS+=("$t")
+  done
+fi
 echo "== pytest under ASan+UBSan: ${TESTS[*]}"
 status=0
 "$VENV/bin/python" -m pytest -q -p no:cacheprovider "${TESTS[@]}" "${PYTEST_EXTRA[@]}" || status=$?

@@ -134,12 +134,12 @@ def test_write_report_is_self_contained(tmp_path):
     summary = {"num_images": 5, **report.reconstruction_stats(gt), "runtime_s": 1.0,
                "cameras": [report.camera_dict(c) for c in gt.cameras.values()],
                "init": {"method": "radial", "fallback": None}}
-    density = {"lambda": np.linspace(-1, 1, 50).tolist(), "density": np.exp(-np.linspace(-5, 5, 50) ** 2).tolist(),
-               "peaks": [0.0]}
-    rep = report.write_report(tmp_path, image_dir, {"radial": ([gt], summary, density)}, gt)
+    grid = np.linspace(-1, 1, 50)
+    votes = {1: {"lambda": grid.tolist(), "cost": (40 * np.abs(grid + 0.3)).tolist(), "chosen": -0.3, "num_pairs": 7}}
+    rep = report.write_report(tmp_path, image_dir, {"radial": ([gt], summary, votes)}, gt)
     data = json.loads((tmp_path / "report.json").read_text())
     assert data["methods"]["radial"]["rotation_error_deg_max"] < 1e-6
     assert rep["methods"]["radial"]["num_registered_images"] == 5
     page = (tmp_path / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 3  # density, preview, camera centres
+    assert page.count("data:image/png;base64,") == 3  # λ votes, preview, camera centres
     assert "http" not in page  # nothing fetched from outside

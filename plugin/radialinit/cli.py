@@ -42,9 +42,6 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads", type=int, default=-1, metavar="N",
                    help="number of threads (default: all cores)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
-    p.add_argument("--estimator", choices=["kernel_voting", "ransac"], default="kernel_voting",
-                   help="two-view estimation: kernel voting for lambda then LO-RANSAC (default), "
-                        "or LO-RANSAC over the minimal solver")
     p.add_argument("--refine-principal-point", action="store_true",
                    help="also refine the principal point in bundle adjustment")
     loud = p.add_mutually_exclusive_group()
@@ -88,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _options(args, init: str = "radial"):
-    from radialinit.colmap_init import ReconstructOptions
+    from radialinit.pipeline import ReconstructOptions
 
     return ReconstructOptions(
         init=init,
@@ -96,14 +93,13 @@ def _options(args, init: str = "radial"):
         focal_prior=args.focal_prior,
         num_threads=args.threads,
         seed=args.seed,
-        estimator=args.estimator,
         refine_principal_point=args.refine_principal_point,
         show_progress=not args.quiet,
     )
 
 
 def _run_reconstruct(args, token) -> None:
-    from radialinit.colmap_init import reconstruct
+    from radialinit.pipeline import reconstruct
 
     s = reconstruct(args.image_dir, args.output_dir, _options(args, args.init), args.database, token)
     log.info(
@@ -116,7 +112,7 @@ def _run_reconstruct(args, token) -> None:
 
 
 def _run_compare(args, token) -> None:
-    from radialinit.colmap_init import compare
+    from radialinit.pipeline import compare
 
     rep = compare(args.image_dir, args.output_dir, _options(args), args.ground_truth, args.database, token)
     for name, row in rep["methods"].items():
@@ -126,7 +122,7 @@ def _run_compare(args, token) -> None:
 
 
 def _setup_logging(args) -> None:
-    from radialinit.colmap_init import quiet_colmap
+    from radialinit.database import quiet_colmap
 
     level = logging.WARNING if args.quiet else logging.DEBUG if args.verbose else logging.INFO
     logging.basicConfig(level=level, format="%(levelname)s: %(message)s" if args.verbose else "%(message)s")
@@ -184,7 +180,7 @@ def main(argv=None) -> int:
 
     import pycolmap
 
-    from radialinit.colmap_init import ReconstructionError
+    from radialinit.errors import ReconstructionError
 
     token = pycolmap.CancellationToken()
     previous = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}

@@ -131,29 +131,63 @@ def pose_errors(rec, gt) -> dict:
 # ----------------------------------------------------------- calibration
 
 
-def image_circle_grid(width: int, height: int, step_px: float = 8.0, principal_point=None) -> np.ndarray:
-    """Pixel grid inside the circle of radius ``min(w, h) / 2`` around the
-    principal point (default the image centre)."""
+MAX_TRUE_THETA_DEG = 89.0  # COLMAP's fisheye models stop at 90°: truth is only defined below
+
+
+def image_circle_grid(width: int, height: int, step_px: float = 8.0, principal_point=None,
+                      radius: float | None = None) -> np.ndarray:
+    """Pixel grid inside the circle of ``radius`` (default ``min(w, h) / 2``)
+    around the principal point (default the image centre)."""
     cx, cy = principal_point if principal_point is not None else (width / 2.0, height / 2.0)
+    radius = min(width, height) / 2.0 if radius is None else radius
     xs, ys = np.meshgrid(np.arange(step_px / 2, width, step_px), np.arange(step_px / 2, height, step_px))
     p = np.column_stack([xs.ravel(), ys.ravel()])
-    return p[np.hypot(p[:, 0] - cx, p[:, 1] - cy) <= min(width, height) / 2.0]
+    return p[np.hypot(p[:, 0] - cx, p[:, 1] - cy) <= radius]
+
+
+def camera_rays(camera, pixels) -> np.ndarray:
+    """Unit viewing rays of pixels; the division models in closed form, valid
+    beyond 90° (COLMAP's own unprojection folds those rays back)."""
+    pixels = np.asarray(pixels, dtype=float)
+    if camera.model.name in ("SIMPLE_DIVISION", "DIVISION"):
+        p = camera.params
+        fx, fy = (p[0], p[0]) if camera.model.name == "SIMPLE_DIVISION" else (p[0], p[1])
+        x, y = (pixels[:, 0] - p[-3]) / fx, (pixels[:, 1] - p[-2]) / fy
+        rays = np.column_stack([x, y, 1.0 + p[-1] * (x * x + y * y)])
+    else:
+        rays = np.asarray(camera.cam_ray_from_img(pixels), dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return rays / np.linalg.norm(rays, axis=1, keepdims=True)
 
 
 def ray_angle_errors_deg(camera_est, camera_true, pixels) -> np.ndarray:
     """Angle between the estimated and true viewing rays of each pixel.
     A pixel the estimated model cannot unproject counts as 90°."""
-    a = np.asarray(camera_est.cam_ray_from_img(pixels), dtype=float)
-    b = np.asarray(camera_true.cam_ray_from_img(pixels), dtype=float)
+    a, b = camera_rays(camera_est, pixels), camera_rays(camera_true, pixels)
     with np.errstate(invalid="ignore"):
         ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b)))
-    ok = np.isfinite(ang) & (np.linalg.norm(a, axis=1) > 0)
-    return np.where(ok, ang, 90.0)
+    return np.where(np.isfinite(ang), ang, 90.0)
 
 
-def calibration_errors(rec, gt, step_px: float = 8.0) -> dict:
-    """Ray-angle calibration error inside the image circle over the registered
-    images (each image's estimated camera against its true camera)."""
+def true_pixels(camera_true, step_px: float = 8.0, center=None, radius: float | None = None) -> np.ndarray:
+    """The grid pixels where the true camera is defined: inside the circle
+    (default: radius min(w, h)/2 around its principal point), rays at most
+    ``MAX_TRUE_THETA_DEG`` off the axis, and projecting back onto themselves."""
+    pp = center if center is not None else (camera_true.principal_point_x, camera_true.principal_point_y)
+    px = image_circle_grid(camera_true.width, camera_true.height, step_px, pp, radius)
+    rays = camera_rays(camera_true, px)
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(rays).all(axis=1) & (rays[:, 2] >= np.cos(np.radians(MAX_TRUE_THETA_DEG)))
+        back = np.asarray(camera_true.img_from_cam(np.where(ok[:, None], rays, [0.0, 0.0, 1.0])), dtype=float)
+        ok &= np.linalg.norm(back - px, axis=1) < 0.1
+    return px[ok]
+
+
+def calibration_errors(rec, gt, step_px: float = 8.0, regions: dict | None = None) -> dict:
+    """Ray-angle calibration error over the registered images' cameras (each
+    against its true camera) on :func:`true_pixels`; ``regions`` maps a true
+    camera id to the ``(center, radius)`` of its image circle. Reports the
+    mean, median and max over all, and the mean per true camera."""
     true = {im.name: im.camera_id for im in gt.images.values()}
     per_camera = {}
     for image_id in rec.reg_image_ids():
@@ -162,24 +196,29 @@ def calibration_errors(rec, gt, step_px: float = 8.0) -> dict:
             continue
         key = (im.camera_id, true[im.name])
         if key not in per_camera:
-            cam_e, cam_t = rec.camera(key[0]), gt.camera(key[1])
-            per_camera[key] = ray_angle_errors_deg(cam_e, cam_t, image_circle_grid(cam_t.width, cam_t.height, step_px))
+            cam_t = gt.camera(key[1])
+            center, radius = (regions or {}).get(key[1], (None, None))
+            per_camera[key] = ray_angle_errors_deg(rec.camera(key[0]), cam_t, true_pixels(cam_t, step_px, center, radius))
     if not per_camera:
         return {}
     errs = np.concatenate(list(per_camera.values()))
+    by_true = {}
+    for (_, t), e in per_camera.items():
+        by_true.setdefault(t, []).append(e)
     return {
         "ray_angle_error_deg_mean": float(np.mean(errs)),
         "ray_angle_error_deg_median": float(np.median(errs)),
         "ray_angle_error_deg_max": float(np.max(errs)),
+        "ray_angle_error_deg_mean_per_camera": {str(t): float(np.mean(np.concatenate(v))) for t, v in sorted(by_true.items())},
     }
 
 
-def ground_truth_errors(rec, gt_dir_or_rec, step_px: float = 8.0) -> dict:
+def ground_truth_errors(rec, gt_dir_or_rec, step_px: float = 8.0, regions: dict | None = None) -> dict:
     """Pose and calibration errors of ``rec`` against a COLMAP model
     (a folder with cameras/images/points3D, text or binary, or a Reconstruction)."""
     gt = gt_dir_or_rec if isinstance(gt_dir_or_rec, pycolmap.Reconstruction) else pycolmap.Reconstruction(str(gt_dir_or_rec))
     out = pose_errors(rec, gt)
-    out.update(calibration_errors(rec, gt, step_px))
+    out.update(calibration_errors(rec, gt, step_px, regions))
     out["num_images_ground_truth"] = int(gt.num_images())
     out["registered_fraction"] = float(rec.num_reg_images()) / max(int(gt.num_images()), 1)
     return out
@@ -241,19 +280,20 @@ def _preview_plot(image_path, cameras: dict) -> str:
     return _png(fig)
 
 
-def _density_plot(density: dict) -> str:
+def _lambda_votes_plot(votes: dict) -> str:
+    """Per camera, the summed clipped λ profiles of its voting pairs, with the λ chosen."""
     fig, ax = _figure()
-    lam = np.asarray(density["lambda"])
-    dens = np.asarray(density["density"]).reshape(len(lam), -1)
-    for j in range(dens.shape[1]):
-        ax.plot(lam, dens[:, j], lw=1.5, label=f"image {j + 1}" if dens.shape[1] > 1 else None)
-    if dens.shape[1] > 1:
-        ax.legend(fontsize=8)
-    for root in sorted(set(density.get("peaks", []))):
-        ax.axvline(root, color="tab:red", ls="--", lw=1)
+    for k, (cid, v) in enumerate(sorted(votes.items())):
+        colour = f"C{k}"
+        ax.plot(v["lambda"], v["cost"], lw=1.5, color=colour, label=f"camera {cid} ({v['num_pairs']} pairs)")
+        if v.get("chosen") is not None:
+            ax.axvline(v["chosen"], color=colour, ls="--", lw=1)
+            ax.annotate(f"λ = {v['chosen']:.3f}", (v["chosen"], 0), textcoords="offset points", xytext=(4, 8 + 12 * k),
+                        color=colour, fontsize=8)
+    ax.legend(fontsize=8)
     ax.set_xlabel("λ (normalized units)")
-    ax.set_ylabel("kernel-voting density")
-    ax.set_title("Kernel voting for λ on the initial pair")
+    ax.set_ylabel("inliers lost, summed over voting pairs")
+    ax.set_title("λ voted by the informative pairs (dashed: the λ chosen)")
     return _png(fig)
 
 
@@ -310,9 +350,9 @@ def _cell(value, fmt: str) -> str:
 def write_report(out_dir, image_dir, methods: dict, ground_truth=None) -> dict:
     """``report.json`` and a self-contained ``report.html`` in ``out_dir``.
 
-    ``methods`` maps a method name to ``(models, summary, density)``: its
-    reconstructions (largest first), its ``summary.json`` content and the
-    kernel-voting density of its initial pair (or None)."""
+    ``methods`` maps a method name to ``(models, summary, lambda_votes)``: its
+    reconstructions (largest first), its ``summary.json`` content and its
+    per-camera λ votes (:func:`radialinit.pipeline.map_database`; or None)."""
     out_dir = Path(out_dir)
     gt = None
     if ground_truth is not None:
@@ -320,7 +360,7 @@ def write_report(out_dir, image_dir, methods: dict, ground_truth=None) -> dict:
     rows, errors = {}, {}
     for name, (models, summary, _) in methods.items():
         row = {k: v for k, v in summary.items() if k not in ("models", "init")}
-        row["init"] = {k: v for k, v in summary["init"].items() if k not in ("candidates",)}
+        row["init"] = {k: v for k, v in summary["init"].items() if k not in ("pairs",)}
         if gt is not None and models:
             errors[name] = ground_truth_errors(models[0], gt)
             row.update({k: v for k, v in errors[name].items() if not k.endswith("centres")})
@@ -329,9 +369,9 @@ def write_report(out_dir, image_dir, methods: dict, ground_truth=None) -> dict:
     (out_dir / "report.json").write_text(json.dumps(report, indent=2))
 
     plots = []
-    density = next((d for _, (_, _, d) in methods.items() if d), None)
-    if density:
-        plots.append(("Kernel-voting density", _density_plot(density)))
+    votes = next((v for _, (_, _, v) in methods.items() if v), None)
+    if votes:
+        plots.append(("λ votes", _lambda_votes_plot(votes)))
     previews = {}
     for name, (models, _, _) in methods.items():
         if models:
@@ -378,11 +418,13 @@ def _html(report: dict, plots) -> str:
 
 def _init_text(init: dict) -> str:
     if init.get("fallback"):
-        return f"fallback to COLMAP's initialisation: {init['fallback']}"
-    if "pair" not in init:
-        return f"{init.get('method')}: COLMAP chooses the pair and pose"
-    return (
-        f"pair {init['pair'][0]} / {init['pair'][1]}, {init['model']} ({init['method']}), "
-        f"lambda_n {init['lambda1_n']:.4f}/{init['lambda2_n']:.4f}, f {init['focal1']:.1f} px ({init['focal_source']}), "
-        f"{init['num_inliers']}/{init['num_matches']} inliers"
-    )
+        return f"COLMAP's default initialisation instead of ours: {init['fallback']}"
+    if "initial_pair" not in init:
+        return f"{init.get('method')}: COLMAP chooses the pair, the pose and the camera"
+    pair = init["initial_pair"]
+    cams = "; ".join(
+        f"camera {cid}: lambda_n {c['lambda_n']:.3f} ({c['num_lambda_pairs']} pairs), f {c['focal']:.1f} px "
+        f"({c['num_focal_pairs']} pairs), pp from the {c['principal_point_source']}"
+        for cid, c in init.get("calibration", {}).items() if c.get("trusted"))
+    return (f"{cams}. Initial pair {pair['pair'][0]} / {pair['pair'][1]}: {pair['num_inliers']} inliers, "
+            f"median triangulation angle {pair['tri_angle_deg']:.1f} deg")

@@ -15,7 +15,9 @@ lifted with ``lambda_c = lambda_n (f/s)²``.
 
 from __future__ import annotations
 
+import inspect
 import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,7 +27,9 @@ from radialinit._validate import as_point_pair, check_focal, check_point2, check
 from radialinit.division import Normalization, lambda_n_to_k, lambda_n_to_px
 from radialinit.solvers import SOLVERS
 
-__all__ = ["TwoViewResult", "estimate_two_view", "focal_from_F", "essential_from_F", "MODELS"]
+__all__ = [
+    "TwoViewResult", "estimate_two_view", "estimate_two_view_many", "focal_from_F", "essential_from_F", "MODELS",
+]
 
 # model -> (preferred default solvers, essential, single_lambda)
 MODELS = {
@@ -250,6 +254,85 @@ def estimate_two_view(
     gives the same result. ``success`` needs ``min_inliers`` distinct inlier
     correspondences (default twice the solver's sample size, at least 15).
     """
+    p = _prepare(**locals())
+    return _build_result(p, _core.estimate_two_view(*p.core_args))
+
+
+_SIGNATURE = inspect.signature(estimate_two_view)
+
+
+def estimate_two_view_many(problems, *, num_threads: int = -1, **shared_kwargs) -> list[TwoViewResult]:
+    """:func:`estimate_two_view` on many independent image pairs, run by
+    `num_threads` C++ threads (``-1``: all cores) with the GIL released.
+
+    Each problem is a dict of the arguments of :func:`estimate_two_view`
+    (``x1_px``, ``x2_px``, ``image_size1`` and optionally ``image_size2``,
+    ``model``, ``solver``, ``focal1``, ``principal_point1``, ``seed``,
+    ``lambda_range``, ``threshold_px``, ...); `shared_kwargs` are defaults for
+    every problem, which a problem's own entries override. Returns the results
+    in input order, each equal to the single call with the same arguments (same
+    seed, same result, whatever `num_threads`). A bad problem raises ValueError
+    naming its index (``problems[i]: ...``) before anything runs.
+    """
+    unknown = sorted(set(shared_kwargs) - set(_SIGNATURE.parameters))
+    if unknown:
+        raise TypeError(f"estimate_two_view_many() got unexpected keyword argument(s) {', '.join(unknown)}")
+    if (isinstance(num_threads, bool) or not isinstance(num_threads, (numbers.Integral, np.integer))
+            or not (num_threads == -1 or 1 <= num_threads < 2**31)):
+        raise ValueError(f"num_threads must be -1 (all cores) or a positive integer, got {num_threads!r}")
+    if isinstance(problems, (Mapping, str, bytes)):
+        raise ValueError("problems must be a sequence of dicts (one per image pair), got a single "
+                         f"{type(problems).__name__}")
+    prepared = []
+    for i, problem in enumerate(problems):
+        if not isinstance(problem, Mapping):
+            raise ValueError(f"problems[{i}] must be a dict of estimate_two_view arguments, "
+                             f"got {type(problem).__name__}")
+        try:
+            bound = _SIGNATURE.bind(**{**shared_kwargs, **problem})
+        except TypeError as e:
+            raise ValueError(f"problems[{i}]: {e}") from None
+        bound.apply_defaults()
+        try:
+            prepared.append(_prepare(**bound.arguments))
+        except ValueError as e:
+            raise ValueError(f"problems[{i}]: {e}") from None
+    if not prepared:
+        return []
+    results = _core.estimate_two_view_many([p.core_args for p in prepared], int(num_threads))
+    return [_build_result(p, r) for p, r in zip(prepared, results)]
+
+
+@dataclass
+class _Prepared:
+    """The checked arguments of one estimation: what the core call needs
+    (`core_args`, the argument tuple of ``_core.estimate_two_view``) and what
+    the result is built from."""
+
+    model: str
+    solver: str
+    essential: bool
+    method: str
+    x1: np.ndarray
+    x2: np.ndarray
+    u1: np.ndarray
+    u2: np.ndarray
+    n1: Normalization
+    n2: Normalization
+    focal1: float | None
+    focal2: float | None
+    threshold_px: float
+    min_inliers: int
+    to_n: tuple[float, float]
+    core_args: tuple
+
+
+def _prepare(x1_px, x2_px, image_size1, image_size2, *, model, solver, focal1, focal2, principal_point1,
+             principal_point2, threshold_px, method, max_iterations, min_iterations, success_probability,
+             lambda_range, scoring, adaptive, local_optimization, refine, voting_samples, voting_bandwidth,
+             voting_grid_step, voting_peaks, min_inliers, seed) -> _Prepared:
+    """Checks the arguments of :func:`estimate_two_view` (ValueError naming the
+    argument) and normalizes the points."""
     solver = _pick_solver(model, solver)
     spec = SOLVERS[solver]
     if method not in METHODS:
@@ -297,17 +380,27 @@ def estimate_two_view(
         to_n = (1.0, 1.0)
     u1 = (x1 - np.asarray(n1.center)) / scales[0]
     u2 = (x2 - np.asarray(n2.center)) / scales[1]
-    r = _core.estimate_two_view(
+    core_args = (
         u1, u2, solver, method, threshold_px, scales[0], scales[1], lambda_range, to_n,
         max_iterations, min_iterations, success_probability, bool(adaptive), bool(local_optimization),
         bool(refine), scoring == "msac", seed, voting_samples, voting_bandwidth, voting_grid_step, voting_peaks,
         10, 50, min_inliers,
     )
+    return _Prepared(model=model, solver=solver, essential=spec.essential, method=method, x1=x1, x2=x2, u1=u1,
+                     u2=u2, n1=n1, n2=n2, focal1=focal1, focal2=focal2, threshold_px=threshold_px,
+                     min_inliers=min_inliers, to_n=to_n, core_args=core_args)
+
+
+def _build_result(p: _Prepared, r: dict) -> TwoViewResult:
+    """The TwoViewResult of one estimation from its checked arguments and the
+    dict of the core call."""
+    x1, x2, u1, u2, n1, n2 = p.x1, p.x2, p.u1, p.u2, p.n1, p.n2
+    focal1, focal2, to_n, min_inliers = p.focal1, p.focal2, p.to_n, p.min_inliers
     lam1, lam2 = r["lambda1"] * to_n[0], r["lambda2"] * to_n[1]
     # Repeated correspondences all fit any model: only distinct ones count as support.
     success = bool(r["success"]) and _num_distinct(x1, x2, r["inlier_mask"]) >= min_inliers
     F = E = R = t = None
-    if success and spec.essential:
+    if success and p.essential:
         E = r["M"]
         F = _canonical(np.linalg.inv(_kn(focal2, n2)).T @ E @ np.linalg.inv(_kn(focal1, n1)))
         R, t = r["R"], r["t"]
@@ -320,14 +413,14 @@ def estimate_two_view(
             R, t, _ = _core.relative_pose_from_essential(E, u1[m] * n1.scale / focal1, u2[m] * n2.scale / focal2,
                                                          k1, k2)
     res = TwoViewResult(
-        success=success, model=model, solver=solver, method=method, lambda1=float(lam1), lambda2=float(lam2),
+        success=success, model=p.model, solver=p.solver, method=p.method, lambda1=float(lam1), lambda2=float(lam2),
         F=F, E=E, R=R, t=t, inlier_mask=np.asarray(r["inlier_mask"], dtype=bool).copy()
         if success else np.zeros(len(x1), bool),
         num_inliers=int(r["num_inliers"]) if success else 0, num_iterations=int(r["num_iterations"]),
-        runtime_s=float(r["runtime_s"]), normalization1=n1, normalization2=n2, threshold_px=threshold_px,
+        runtime_s=float(r["runtime_s"]), normalization1=n1, normalization2=n2, threshold_px=p.threshold_px,
         focal1=focal1, focal2=focal2, num_models=int(r["num_models"]), num_local_opt=int(r["num_local_opt"]),
     )
-    if method == "kernel_voting":
+    if p.method == "kernel_voting":
         res.vote_lambda1, res.vote_lambda2 = float(r["vote_lambda1_n"]), float(r["vote_lambda2_n"])
         density = np.asarray(r["vote_density"])
         res.vote_density = density[:, 0] if density.shape[1] == 1 else density

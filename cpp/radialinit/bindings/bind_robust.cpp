@@ -4,9 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 #include "radialinit/bindings/convert.h"
 #include "radialinit/robust/estimate_two_view.h"
+#include "radialinit/robust/estimate_two_view_many.h"
 
 namespace radialinit {
 
@@ -91,15 +94,20 @@ py::dict result_to_dict(const TwoViewResult& r, double runtime_s) {
   return d;
 }
 
-py::dict estimate(const DoubleArray& x1, const DoubleArray& x2, const std::string& solver,
-                  const std::string& method, double threshold_px, double scale1, double scale2,
-                  std::pair<double, double> lambda_range, std::pair<double, double> lambda_to_n,
-                  int max_iterations, int min_iterations, double success_probability, bool adaptive,
-                  bool local_optimization, bool final_refinement, bool msac, unsigned long long seed,
-                  int voting_samples, double voting_bandwidth, double voting_grid_step, int voting_peaks,
-                  int local_opt_iterations, int refine_iterations, int min_inliers) {
+// The arguments of _core.estimate_two_view -> points and options (GIL held; the options
+// are checked by TwoViewOptions::check, which estimate_two_view calls first).
+TwoViewTask make_task(const DoubleArray& x1, const DoubleArray& x2, const std::string& solver,
+                      const std::string& method, double threshold_px, double scale1, double scale2,
+                      std::pair<double, double> lambda_range, std::pair<double, double> lambda_to_n,
+                      int max_iterations, int min_iterations, double success_probability, bool adaptive,
+                      bool local_optimization, bool final_refinement, bool msac, unsigned long long seed,
+                      int voting_samples, double voting_bandwidth, double voting_grid_step, int voting_peaks,
+                      int local_opt_iterations, int refine_iterations, int min_inliers) {
   auto pts = point_pair(x1, x2);
-  TwoViewOptions opt;
+  TwoViewTask task;
+  task.x1 = std::move(pts.first);
+  task.x2 = std::move(pts.second);
+  TwoViewOptions& opt = task.options;
   opt.solver = solver;
   opt.method = method;
   opt.threshold_px = threshold_px;
@@ -118,16 +126,75 @@ py::dict estimate(const DoubleArray& x1, const DoubleArray& x2, const std::strin
   opt.local_opt_iterations = local_opt_iterations;
   opt.refine_iterations = refine_iterations;
   opt.min_inliers = min_inliers;
-  opt.check(pts.first.size());
+  return task;
+}
+
+py::dict estimate(const DoubleArray& x1, const DoubleArray& x2, const std::string& solver,
+                  const std::string& method, double threshold_px, double scale1, double scale2,
+                  std::pair<double, double> lambda_range, std::pair<double, double> lambda_to_n,
+                  int max_iterations, int min_iterations, double success_probability, bool adaptive,
+                  bool local_optimization, bool final_refinement, bool msac, unsigned long long seed,
+                  int voting_samples, double voting_bandwidth, double voting_grid_step, int voting_peaks,
+                  int local_opt_iterations, int refine_iterations, int min_inliers) {
+  const TwoViewTask task =
+      make_task(x1, x2, solver, method, threshold_px, scale1, scale2, lambda_range, lambda_to_n, max_iterations,
+                min_iterations, success_probability, adaptive, local_optimization, final_refinement, msac, seed,
+                voting_samples, voting_bandwidth, voting_grid_step, voting_peaks, local_opt_iterations,
+                refine_iterations, min_inliers);
+  task.options.check(task.x1.size());
   TwoViewResult res;
   double runtime = 0.0;
   {
     py::gil_scoped_release release;
     const auto t0 = std::chrono::steady_clock::now();
-    res = estimate_two_view(pts.first, pts.second, opt);
+    res = estimate_two_view(task.x1, task.x2, task.options);
     runtime = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return result_to_dict(res, runtime);
+}
+
+// The argument list of _core.estimate_two_view, as one tuple per problem of the batch.
+using EstimateArgs =
+    std::tuple<DoubleArray, DoubleArray, std::string, std::string, double, double, double, std::pair<double, double>,
+               std::pair<double, double>, int, int, double, bool, bool, bool, bool, unsigned long long, int, double,
+               double, int, int, int, int>;
+
+std::string problem_prefix(std::size_t i) { return "problems[" + std::to_string(i) + "]: "; }
+
+// Converts every problem with the GIL held, runs them on num_threads threads with
+// the GIL released, and returns the dicts of estimate() in input order. A problem
+// that cannot be converted, or whose estimation throws (bad options included: the
+// workers check them), raises ValueError naming its index, the lowest one if several.
+py::list estimate_many(const py::sequence& problems, int num_threads) {
+  const std::size_t n = py::len(problems);
+  std::vector<TwoViewTask> tasks;
+  tasks.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    try {
+      const EstimateArgs args = py::object(problems[i]).cast<EstimateArgs>();
+      tasks.push_back(std::apply(make_task, args));
+    } catch (const py::cast_error&) {
+      throw std::invalid_argument(problem_prefix(i) + "expected a tuple of the " +
+                                  std::to_string(std::tuple_size<EstimateArgs>::value) +
+                                  " arguments of estimate_two_view, in its order and with its types");
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(problem_prefix(i) + e.what());
+    }
+  }
+  std::vector<TwoViewOutcome> out;
+  {
+    py::gil_scoped_release release;
+    out = estimate_two_view_many(tasks, num_threads);
+  }
+  py::list results;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (out[i].status == TwoViewOutcome::Status::kFailed)
+      throw std::invalid_argument(problem_prefix(i) + out[i].error);
+    if (out[i].status != TwoViewOutcome::Status::kDone)  // only after a failure, which raised above
+      throw std::logic_error(problem_prefix(i) + "not run");
+    results.append(result_to_dict(out[i].result, out[i].runtime_s));
+  }
+  return results;
 }
 
 py::array_t<double> distances(const DoubleArray& M, double lambda1, double lambda2, const DoubleArray& x1,
@@ -200,6 +267,14 @@ void bind_robust(py::module_& m) {
         py::arg("refine_iterations"), py::arg("min_inliers"),
         "LO-RANSAC or kernel voting + fixed-lambda LO-RANSAC over a solver of the table (solver units in, "
         "distances in pixels via scale1/scale2). Returns a dict.");
+  m.def("estimate_two_view_many", &estimate_many, py::arg("problems"), py::arg("num_threads"),
+        "estimate_two_view on each problem (a tuple of its arguments x1, ..., min_inliers) with num_threads "
+        "C++ threads (<= 0: all cores) and the GIL released: a list of its dicts in input order. Every problem "
+        "is seeded by its own arguments, so the results do not depend on num_threads.");
+  m.def("required_iterations", &required_iterations, py::arg("inlier_ratio"), py::arg("sample_size"),
+        py::arg("success_probability"), py::arg("max_iterations"),
+        "RANSAC's adaptive stopping count log(1 - p) / log(1 - w^k), capped at max_iterations (which it is "
+        "for a count that is not finite or too large).");
   m.def("epipolar_distances", &distances, py::arg("M"), py::arg("lambda1"), py::arg("lambda2"), py::arg("x1"),
         py::arg("x2"), py::arg("scale1"), py::arg("scale2"),
         "First-order (Sampson) distance in distorted pixels of each correspondence to the model.");

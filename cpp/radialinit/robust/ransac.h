@@ -32,14 +32,22 @@ struct RansacStats {
   double score = std::numeric_limits<double>::infinity();
 };
 
-// Iterations needed to draw one all-inlier sample with the requested probability.
+// Iterations needed to draw one all-inlier sample with the requested probability,
+// log(1 - p) / log(1 - w^k), capped at max_iterations. log1p keeps the denominator
+// non-zero for tiny w^k (log(1 - w^k) rounds to 0 below w^k ~ 1e-16, i.e. w < 9.6%
+// for k = 16, 4.4% for k = 12, 1.6% for k = 9); a count that is not finite or does
+// not fit max_iterations (overflow, NaN from a bad ratio) is max_iterations, so no
+// out-of-range double is ever cast to int.
 inline int required_iterations(double inlier_ratio, int sample_size, double success_probability,
                                int max_iterations) {
+  if (!(inlier_ratio > 0.0)) return max_iterations;  // also NaN
   const double all_in = std::pow(inlier_ratio, sample_size);
-  if (!(all_in > 0.0)) return max_iterations;
+  if (!(all_in > 0.0)) return max_iterations;  // underflow
   if (all_in >= 1.0) return 0;
-  const double n = std::log(1.0 - success_probability) / std::log(1.0 - all_in);
-  return n < static_cast<double>(max_iterations) ? static_cast<int>(std::ceil(n)) : max_iterations;
+  const double n = std::log1p(-success_probability) / std::log1p(-all_in);
+  if (!(n < static_cast<double>(max_iterations))) return max_iterations;  // inf, NaN, too large
+  if (!(n > 0.0)) return 0;
+  return static_cast<int>(std::ceil(n));  // 0 < ceil(n) <= max_iterations
 }
 
 template <class Estimator>

@@ -4,7 +4,11 @@ a distorting camera, to make fisheye photographs with known ground truth.
 * Cameras follow COLMAP exactly (pixel centres at ``i + 0.5``, camera frame
   x right, y down, z forward): :class:`DivisionCamera` (``SIMPLE_DIVISION``),
   :class:`EquidistantCamera` (``OPENCV_FISHEYE`` with ``k1..k4 = 0``, i.e.
-  ``r = f θ``) and :class:`PinholeCamera` (``SIMPLE_PINHOLE``).
+  ``r = f θ``), :class:`PinholeCamera` (``SIMPLE_PINHOLE``),
+  :class:`KannalaBrandtCamera` (``OPENCV_FISHEYE``, also beyond 90°) and
+  :class:`UnifiedCamera` (Mei's model, which COLMAP lacks: it gives its best
+  ``OPENCV_FISHEYE`` fit). Pixels outside a lens's image circle
+  (``camera.valid``) render black.
 * Poses are ``cam_from_world``: ``X_cam = R X_world + t`` (:class:`Pose`).
 * A scene is a list of :class:`Quad` (a parallelogram with a
   :class:`Texture`), lights and a sky. :func:`render` casts ``ss × ss`` rays
@@ -19,6 +23,7 @@ Every step is vectorised in numpy; the rays are processed in chunks.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -27,6 +32,8 @@ from radialinit._validate import check_positive
 __all__ = [
     "DivisionCamera",
     "EquidistantCamera",
+    "KannalaBrandtCamera",
+    "UnifiedCamera",
     "PinholeCamera",
     "Pose",
     "Texture",
@@ -51,32 +58,24 @@ def pixel_centers(width: int, height: int) -> np.ndarray:
     return np.column_stack([xs.ravel(), ys.ravel()])
 
 
-@dataclass(frozen=True)
-class _RadialCamera:
-    """Shared part of the radially symmetric models: ``x0 = (x - c) / f``."""
+class _Camera:
+    """What every camera shares. A subclass maps pixels to calibrated points
+    ``x0`` (``_calibrated``, ``_pixels``), calibrated points to rays (``_rays``)
+    and back (``_calibrated_from_ray``), and bounds the calibrated radius of
+    its image circle (``_r0_max``; pixels beyond it see nothing)."""
 
-    width: int
-    height: int
-    f: float
-    cx: float
-    cy: float
+    _r0_max = np.inf
 
-    def __post_init__(self):
+    def _check(self, positive=(), finite=()):
         for name in ("width", "height"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                 raise ValueError(f"{name} must be a positive integer, got {v!r}")
-        check_positive(self.f, "f")
-        for name in ("cx", "cy") + (("k",) if hasattr(self, "k") else ()):
+        for name in positive:
+            check_positive(getattr(self, name), name)
+        for name in finite:
             if not np.isfinite(float(getattr(self, name))):
                 raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
-
-    def _calibrated(self, x_px) -> np.ndarray:
-        x = np.asarray(x_px, dtype=float).reshape(-1, 2)
-        return (x - (self.cx, self.cy)) / self.f
-
-    def _pixels(self, x0) -> np.ndarray:
-        return x0 * self.f + (self.cx, self.cy)
 
     def unproject(self, x_px) -> np.ndarray:
         """Unit viewing rays (N, 3) in the camera frame of pixels (N, 2)."""
@@ -87,6 +86,12 @@ class _RadialCamera:
         """Pixels (N, 2) of camera-frame points (N, 3) (directions are enough)."""
         X = np.asarray(X_cam, dtype=float).reshape(-1, 3)
         return self._pixels(self._calibrated_from_ray(X))
+
+    def valid(self, x_px) -> np.ndarray:
+        """(N,) bool: the pixels inside the lens's image circle (the others are
+        black in a photograph)."""
+        x0 = self._calibrated(x_px)
+        return np.hypot(x0[:, 0], x0[:, 1]) <= self._r0_max
 
     def to_pycolmap(self, camera_id: int = 1):
         import pycolmap
@@ -114,9 +119,31 @@ class _RadialCamera:
 
 
 @dataclass(frozen=True)
+class _RadialCamera(_Camera):
+    """Shared part of the models with one focal length: ``x0 = (x - c) / f``."""
+
+    width: int
+    height: int
+    f: float
+    cx: float
+    cy: float
+
+    def __post_init__(self):
+        self._check(positive=("f",), finite=("cx", "cy") + (("k",) if hasattr(self, "k") else ()))
+
+    def _calibrated(self, x_px) -> np.ndarray:
+        x = np.asarray(x_px, dtype=float).reshape(-1, 2)
+        return (x - (self.cx, self.cy)) / self.f
+
+    def _pixels(self, x0) -> np.ndarray:
+        return x0 * self.f + (self.cx, self.cy)
+
+
+@dataclass(frozen=True)
 class DivisionCamera(_RadialCamera):
     """COLMAP ``SIMPLE_DIVISION`` (f, cx, cy, k): the ray of ``x0`` is
-    ``(x0, 1 + k |x0|²)``."""
+    ``(x0, 1 + k |x0|²)``. With k > 0 the image circle ends where the
+    model folds over, ``|x0| = 1 / sqrt(k)``; with k <= 0 it is unbounded."""
 
     k: float = 0.0
     colmap_model = "SIMPLE_DIVISION"
@@ -124,6 +151,10 @@ class DivisionCamera(_RadialCamera):
     @property
     def colmap_params(self) -> tuple:
         return (self.f, self.cx, self.cy, self.k)
+
+    @property
+    def _r0_max(self) -> float:
+        return 1.0 / np.sqrt(self.k) if self.k > 0 else np.inf
 
     def _rays(self, x0):
         return np.column_stack([x0, 1.0 + self.k * np.einsum("ij,ij->i", x0, x0)])
@@ -142,9 +173,11 @@ class DivisionCamera(_RadialCamera):
 class EquidistantCamera(_RadialCamera):
     """Equidistant fisheye ``r = f θ`` (Kannala–Brandt with no higher terms):
     COLMAP ``OPENCV_FISHEYE`` with ``fx = fy = f`` and ``k1..k4 = 0``. Equal to
-    COLMAP's for θ < 90°; beyond, this model goes on (COLMAP's does not)."""
+    COLMAP's for θ < 90°; beyond, this model goes on (COLMAP's does not), up
+    to θ = 180° (``|x0| = π``)."""
 
     colmap_model = "OPENCV_FISHEYE"
+    _r0_max = np.pi
 
     @property
     def colmap_params(self) -> tuple:
@@ -178,6 +211,192 @@ class PinholeCamera(_RadialCamera):
     def _calibrated_from_ray(self, X):
         with np.errstate(invalid="ignore", divide="ignore"):
             return X[:, :2] / X[:, 2:3]
+
+
+@dataclass(frozen=True)
+class _FisheyeCamera(_Camera):
+    """Shared part of the fisheye models with two focal lengths:
+    ``x0 = ((x - cx) / fx, (y - cy) / fy)``, and a radially symmetric map
+    between the angle θ of a ray off the optical axis and the radius
+    ``r0 = |x0|`` (subclasses: ``_radius(θ)`` and its inverse ``_theta(r0)``).
+
+    The image circle ends at ``theta_max``: where the model stops being
+    monotone, or at half of ``fov_limit_deg`` (the lens's field of view, its
+    field stop), whichever comes first."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+    def _validate(self, finite=()):
+        self._check(positive=("fx", "fy"), finite=("cx", "cy") + tuple(finite))
+        if self.fov_limit_deg is not None and not 0 < self.fov_limit_deg <= 360:
+            raise ValueError(f"fov_limit_deg must be in (0, 360], got {self.fov_limit_deg!r}")
+
+    def _calibrated(self, x_px) -> np.ndarray:
+        x = np.asarray(x_px, dtype=float).reshape(-1, 2)
+        return (x - (self.cx, self.cy)) / (self.fx, self.fy)
+
+    def _pixels(self, x0) -> np.ndarray:
+        return x0 * (self.fx, self.fy) + (self.cx, self.cy)
+
+    @cached_property
+    def _model_theta_max(self) -> float:
+        """The first angle where ``_radius`` stops increasing (or π)."""
+        t = np.linspace(0.0, np.pi, 20001)
+        with np.errstate(all="ignore"):
+            bad = np.flatnonzero(~(np.diff(self._radius(t)) > 0))
+        return float(t[bad[0]]) if len(bad) else float(np.pi)
+
+    @property
+    def theta_max(self) -> float:
+        """Largest angle off the axis (radians) the lens images."""
+        limit = np.inf if self.fov_limit_deg is None else np.radians(self.fov_limit_deg) / 2
+        return float(min(self._model_theta_max, limit))
+
+    @cached_property
+    def _r0_max(self) -> float:
+        return float(self._radius(np.array([self.theta_max]))[0])
+
+    @property
+    def image_circle_radius(self) -> float:
+        """Radius in pixels of the image circle (with ``sqrt(fx fy)``)."""
+        return self._r0_max * float(np.sqrt(self.fx * self.fy))
+
+    def _rays(self, x0):
+        r0 = np.hypot(x0[:, 0], x0[:, 1])
+        theta = self._theta(r0)
+        scale = np.sin(theta) / np.where(r0 > 0, r0, 1.0)  # x0 = 0 gives (0, 0, 1)
+        return np.column_stack([x0 * scale[:, None], np.cos(theta)])
+
+    def _calibrated_from_ray(self, X):
+        rho = np.hypot(X[:, 0], X[:, 1])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            scale = self._radius(np.arctan2(rho, X[:, 2])) / np.where(rho > 0, rho, 1.0)
+        return X[:, :2] * scale[:, None]
+
+    def fov_deg(self) -> dict:
+        """Field of view in degrees through the principal point (horizontal,
+        vertical) and from corner to corner (diagonal): the sum of the two ends'
+        angles off the axis, each capped at ``theta_max`` (so it may exceed
+        180°); and ``lens``, the image circle's ``2 theta_max``."""
+        w, h = self.width, self.height
+        ends = [(0.0, self.cy), (w, self.cy), (self.cx, 0.0), (self.cx, h), (0.0, 0.0), (w, h)]
+        theta = np.minimum(np.arccos(np.clip(self.unproject(ends)[:, 2], -1, 1)), self.theta_max)
+        deg = np.degrees(theta[0::2] + theta[1::2])
+        return {"horizontal": float(deg[0]), "vertical": float(deg[1]), "diagonal": float(deg[2]),
+                "lens": float(np.degrees(2 * self.theta_max))}
+
+
+def _newton(f, df, target, lo, hi, iters=60):
+    """Solve ``f(t) = target`` for increasing ``f`` on ``[lo, hi]`` (vectorised)."""
+    t = np.clip(target, lo, hi)
+    with np.errstate(all="ignore"):
+        for _ in range(iters):
+            step = (f(t) - target) / np.maximum(df(t), 1e-12)
+            t = np.clip(t - step, lo, hi)
+            if np.max(np.abs(step), initial=0.0) < 1e-15:
+                break
+    return t
+
+
+@dataclass(frozen=True)
+class KannalaBrandtCamera(_FisheyeCamera):
+    """Kannala–Brandt fisheye, COLMAP ``OPENCV_FISHEYE``
+    (fx, fy, cx, cy, k1, k2, k3, k4): a ray at angle θ off the axis
+    (``θ = atan2(|(X, Y)|, Z)``, so also beyond 90°) lands at radius
+    ``r0 = θ_d = θ (1 + k1 θ² + k2 θ⁴ + k3 θ⁶ + k4 θ⁸)`` in the direction of
+    ``(X, Y)``. Equal to COLMAP's for θ < 90° (COLMAP's stops there)."""
+
+    k1: float = 0.0
+    k2: float = 0.0
+    k3: float = 0.0
+    k4: float = 0.0
+    fov_limit_deg: float | None = None
+    colmap_model = "OPENCV_FISHEYE"
+
+    def __post_init__(self):
+        self._validate(finite=("k1", "k2", "k3", "k4"))
+
+    @property
+    def colmap_params(self) -> tuple:
+        return (self.fx, self.fy, self.cx, self.cy, self.k1, self.k2, self.k3, self.k4)
+
+    def _radius(self, theta):
+        t2 = theta * theta
+        return theta * (1.0 + t2 * (self.k1 + t2 * (self.k2 + t2 * (self.k3 + t2 * self.k4))))
+
+    def _dradius(self, theta):
+        t2 = theta * theta
+        return 1.0 + t2 * (3 * self.k1 + t2 * (5 * self.k2 + t2 * (7 * self.k3 + t2 * 9 * self.k4)))
+
+    def _theta(self, r0):
+        return _newton(self._radius, self._dradius, r0, 0.0, self._model_theta_max)
+
+
+@dataclass(frozen=True)
+class UnifiedCamera(_FisheyeCamera):
+    """Mei's unified (omnidirectional) model with radial distortion
+    (fx, fy, cx, cy, xi, k1, k2): the unit ray ``(xs, ys, zs)`` is shifted by
+    ``xi`` along z and projected, ``m = (xs, ys) / (zs + xi)``, then distorted,
+    ``x0 = m (1 + k1 |m|² + k2 |m|⁴)``. Radially, ``|m| = sin θ / (cos θ + xi)``.
+    COLMAP has no such model: ``colmap_model`` / ``colmap_params`` give its
+    best ``OPENCV_FISHEYE`` fit (:meth:`opencv_fisheye_fit`)."""
+
+    xi: float
+    k1: float = 0.0
+    k2: float = 0.0
+    fov_limit_deg: float | None = None
+    colmap_model = "OPENCV_FISHEYE"
+
+    def __post_init__(self):
+        self._validate(finite=("k1", "k2"))
+        if not np.isfinite(float(self.xi)) or self.xi < 0:
+            raise ValueError(f"xi must be finite and >= 0, got {self.xi!r}")
+
+    def _distort(self, m):
+        m2 = m * m
+        return m * (1.0 + m2 * (self.k1 + m2 * self.k2))
+
+    def _ddistort(self, m):
+        m2 = m * m
+        return 1.0 + m2 * (3 * self.k1 + m2 * 5 * self.k2)
+
+    def _radius(self, theta):
+        den = np.cos(theta) + self.xi
+        with np.errstate(all="ignore"):
+            m = np.where(den > 0, np.sin(theta) / np.where(den > 0, den, 1.0), np.nan)
+        return self._distort(m)
+
+    def _theta(self, r0):
+        t = self._model_theta_max
+        m_max = np.sin(t) / (np.cos(t) + self.xi)
+        m = _newton(self._distort, self._ddistort, r0, 0.0, m_max)
+        m2 = m * m
+        fac = (self.xi + np.sqrt(np.maximum(1.0 + (1.0 - self.xi**2) * m2, 0.0))) / (1.0 + m2)
+        return np.arctan2(fac * m, fac - self.xi)
+
+    def opencv_fisheye_fit(self, max_theta_deg: float = 89.0, samples: int = 1000):
+        """The ``OPENCV_FISHEYE`` camera (same principal point and fx/fy ratio)
+        closest to this one by least squares of the projection over
+        ``0 <= θ <= min(theta_max, max_theta_deg)``, and its max error there in
+        pixels. ``g θ_d(θ) = r0(θ)`` is linear in ``g (1, k1, k2, k3, k4)``, the
+        fit's focal lengths are ``g fx, g fy``."""
+        t = np.linspace(0.0, min(self.theta_max, np.radians(max_theta_deg)), samples)
+        A = np.column_stack([t ** (2 * i + 1) for i in range(5)])
+        r = self._radius(t)
+        a = np.linalg.lstsq(A, r, rcond=None)[0]
+        err = float(np.max(np.abs(A @ a - r)) * max(self.fx, self.fy))
+        fit = KannalaBrandtCamera(self.width, self.height, float(a[0] * self.fx), float(a[0] * self.fy), self.cx,
+                                  self.cy, *(float(v) for v in a[1:] / a[0]), fov_limit_deg=self.fov_limit_deg)
+        return fit, err
+
+    @property
+    def colmap_params(self) -> tuple:
+        return self.opencv_fisheye_fit()[0].colmap_params
 
 
 # ------------------------------------------------------------------- poses
@@ -530,6 +749,19 @@ def _trace(scene, geom, origin, dirs, footprint):
     return colour, signature
 
 
+def _trace_pixels(scene, geom, camera, pose, x_px, footprint):
+    """:func:`_trace` of the rays of pixels ``x_px``; those outside the
+    camera's image circle are black, with signature -2."""
+    ok = camera.valid(x_px)
+    colour = np.zeros((len(x_px), 3))
+    signature = np.full(len(x_px), -2, dtype=np.int64)
+    if ok.all():
+        return _trace(scene, geom, pose.center, camera.unproject(x_px) @ pose.R, footprint)
+    if ok.any():
+        colour[ok], signature[ok] = _trace(scene, geom, pose.center, camera.unproject(x_px[ok]) @ pose.R, footprint[ok])
+    return colour, signature
+
+
 def _edge_pixels(signature: np.ndarray) -> np.ndarray:
     """Pixels whose signature differs from one of their 8 neighbours."""
     s = np.pad(signature, 1, mode="edge")
@@ -550,19 +782,19 @@ def render(scene: Scene, camera, pose: Pose, ss: int = 3, adaptive: bool = True,
     footprint (mip maps); then every pixel (``adaptive=False``), or only those
     on a geometric or shadow edge (their hit quad or lit lights differ from a
     neighbour's), is re-rendered as the mean of ``ss × ss`` rays on a regular
-    grid inside the pixel, with textures filtered over the sub-pixel footprint."""
+    grid inside the pixel, with textures filtered over the sub-pixel footprint.
+    Pixels (and samples) outside the camera's image circle are black."""
     if ss < 1:
         raise ValueError(f"ss must be >= 1, got {ss}")
     geom = _Geometry(scene)
     W, H = camera.width, camera.height
     centers = pixel_centers(W, H)
     footprint = pixel_angular_size(camera, centers)
-    origin = pose.center
     out = np.zeros((H * W, 3))
     signature = np.zeros(H * W, dtype=np.int64)
     for start in range(0, len(centers), chunk_rays):
         sl = slice(start, start + chunk_rays)
-        out[sl], signature[sl] = _trace(scene, geom, origin, camera.unproject(centers[sl]) @ pose.R, footprint[sl])
+        out[sl], signature[sl] = _trace_pixels(scene, geom, camera, pose, centers[sl], footprint[sl])
     if ss > 1:
         offsets = _subpixel_offsets(ss)
         edges = np.flatnonzero(_edge_pixels(signature.reshape(H, W))) if adaptive else np.arange(H * W)
@@ -570,22 +802,25 @@ def render(scene: Scene, camera, pose: Pose, ss: int = 3, adaptive: bool = True,
         for start in range(0, len(edges), per_chunk):
             pix = edges[start : start + per_chunk]
             samples = (centers[pix, None, :] + offsets[None]).reshape(-1, 2)
-            colour, _ = _trace(scene, geom, origin, camera.unproject(samples) @ pose.R,
-                               np.repeat(footprint[pix] / ss, len(offsets)))
+            colour, _ = _trace_pixels(scene, geom, camera, pose, samples, np.repeat(footprint[pix] / ss, len(offsets)))
             out[pix] = colour.reshape(len(pix), len(offsets), 3).mean(axis=1)
     return out.reshape(H, W, 3).astype(np.float32)
 
 
-def photo(radiance, exposure: float = 1.0, vignetting: float = 0.0, noise_std: float = 0.0, rng=None) -> np.ndarray:
+def photo(radiance, exposure: float = 1.0, vignetting: float = 0.0, noise_std: float = 0.0, rng=None,
+          center=None, radius=None) -> np.ndarray:
     """8-bit RGB from linear radiance: ``exposure`` scale, radial vignetting
-    ``1 - vignetting·(r / r_corner)⁴``, gamma 1/2.2 with a soft shoulder,
-    Gaussian sensor noise of ``noise_std`` grey levels."""
+    ``1 - vignetting·(r / radius)⁴`` (r from ``center``, by default the image
+    centre; ``radius`` by default the half diagonal, e.g. a fisheye's image
+    circle instead), gamma 1/2.2 with a soft shoulder, Gaussian sensor noise of
+    ``noise_std`` grey levels."""
     img = np.asarray(radiance, dtype=np.float64) * exposure
     H, W = img.shape[:2]
     if vignetting:
         y, x = np.mgrid[0:H, 0:W] + 0.5
-        r2 = ((x - W / 2) ** 2 + (y - H / 2) ** 2) / ((W / 2) ** 2 + (H / 2) ** 2)
-        img *= (1.0 - vignetting * r2**2)[:, :, None]
+        cx, cy = (W / 2, H / 2) if center is None else center
+        r2 = ((x - cx) ** 2 + (y - cy) ** 2) / ((W / 2) ** 2 + (H / 2) ** 2 if radius is None else radius**2)
+        img *= np.maximum(1.0 - vignetting * r2**2, 0.0)[:, :, None]
     img = 1.25 * img / (1.0 + 0.25 * img)  # soft highlight roll-off, 1 stays 1
     img = 255.0 * np.power(np.clip(img, 0.0, 1.0), 1.0 / 2.2)
     if noise_std:

@@ -1,0 +1,165 @@
+"""Mapping: COLMAP's incremental pipeline, from our seeded reconstruction or
+from COLMAP's own start, with progress, and the staged refinement of the
+intrinsics.
+
+Staging (why): a calibrated camera given to COLMAP with its usual free
+intrinsics can diverge while the model is small (one real rig: f 251 → 8865).
+So our cameras stay fixed while images are registered; COLMAP's iterative
+global refinement then frees f and k on the whole model, and a guard keeps the
+calibrated camera of any camera that this moves beyond what its evidence allows.
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+
+import numpy as np
+import pycolmap
+from tqdm import tqdm
+
+from radialinit.database import open_database
+
+log = logging.getLogger(__name__)
+
+__all__ = ["pipeline_options", "continue_mapping", "colmap_mapping", "refine_globally", "refine_with_guard",
+           "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE"]
+
+MAX_FOCAL_CHANGE = 0.25  # relative
+MAX_LAMBDA_CHANGE = 0.5  # normalized units
+
+
+def pipeline_options(num_threads: int, seed: int, image_dir, cameras=(), refine_intrinsics: bool = True,
+                     refine_principal_point: bool = False) -> pycolmap.IncrementalPipelineOptions:
+    """COLMAP's incremental options with our threads and seed, intrinsics
+    refined or held, and a bogus-camera threshold (``max_extra_param``) wide
+    enough for the strongest ``k``."""
+    po = pycolmap.IncrementalPipelineOptions()
+    po.num_threads = num_threads
+    po.random_seed = seed
+    po.image_path = str(image_dir)
+    po.ba_refine_focal_length = refine_intrinsics
+    po.ba_refine_extra_params = refine_intrinsics
+    po.ba_refine_principal_point = refine_intrinsics and refine_principal_point
+    ks = [abs(c.params[-1]) for c in cameras]
+    po.max_extra_param = max([1.0] + [2.0 * k for k in ks])
+    return po
+
+
+def continue_mapping(cache, manager, options: pycolmap.IncrementalPipelineOptions, show_progress: bool = False):
+    """Let ``IncrementalPipeline`` register the remaining images into the
+    seeded reconstruction (and build further models from what is left)."""
+    pipeline = pycolmap.IncrementalPipeline(options, cache, manager)
+    seeded = sum(manager.get(i).num_reg_images() for i in range(manager.size()))
+    _run_with_progress(pipeline, cache.num_images(), show_progress, seeded)
+    return _sorted_models(manager)
+
+
+def colmap_mapping(database, options: pycolmap.IncrementalPipelineOptions, show_progress: bool = False):
+    """COLMAP's own incremental mapping: its initial pair, pose and camera."""
+    with open_database(database) as db:
+        cache = pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
+    manager = pycolmap.ReconstructionManager()
+    pipeline = pycolmap.IncrementalPipeline(options, cache, manager)
+    _run_with_progress(pipeline, cache.num_images(), show_progress)
+    return _sorted_models(manager)
+
+
+def _run_with_progress(pipeline, num_images: int, show_progress: bool, registered: int = 0) -> None:
+    bar = tqdm(total=num_images, initial=registered, desc="registering images", unit="img",
+               disable=not show_progress, leave=False)
+
+    def advance(n: int) -> None:
+        bar.update(min(n, bar.total - bar.n))  # a later model's images may exceed the first one's count
+
+    pipeline.add_callback(pycolmap.IncrementalPipelineCallback.INITIAL_IMAGE_PAIR_REG_CALLBACK, lambda: advance(2))
+    pipeline.add_callback(pycolmap.IncrementalPipelineCallback.NEXT_IMAGE_REG_CALLBACK, lambda: advance(1))
+    try:
+        pipeline.run()
+    finally:
+        bar.close()
+
+
+def _sorted_models(manager) -> list:
+    models = [manager.get(i) for i in range(manager.size())]
+    models = [m for m in models if m.num_reg_images() > 0]
+    return sorted(models, key=lambda m: (-m.num_reg_images(), -m.num_points3D()))
+
+
+def refine_globally(reconstruction, refine_principal_point: bool = False, num_threads: int = -1,
+                    constant_cameras=()) -> None:
+    """Global bundle adjustment of poses, points, f and k (and the principal
+    point if asked) to convergence; ``constant_cameras`` keep their intrinsics."""
+    ba = pycolmap.BundleAdjustmentOptions(
+        refine_focal_length=True,
+        refine_principal_point=refine_principal_point,
+        refine_extra_params=True,
+        print_summary=False,
+    )
+    ba.ceres.solver_options.num_threads = num_threads
+    ba.ceres.solver_options.max_num_iterations = 200
+    config = pycolmap.BundleAdjustmentConfig()
+    for image_id in reconstruction.reg_image_ids():
+        config.add_image(image_id)
+    for camera_id in constant_cameras:
+        config.set_constant_cam_intrinsics(camera_id)
+    config.fix_gauge(pycolmap.BundleAdjustmentGauge.TWO_CAMS_FROM_WORLD)
+    # Not pycolmap.bundle_adjustment: it resets COLMAP's log level to INFO.
+    pycolmap.create_default_bundle_adjuster(ba, config, reconstruction).solve()
+    reconstruction.update_point_3d_errors()
+
+
+def _lambda_n(camera) -> float:
+    s = max(camera.width, camera.height) / 2.0
+    return float(camera.params[-1] * (s / camera.params[0]) ** 2)
+
+
+def _moved(before, after) -> str | None:
+    """Why the refined camera ``after`` left the calibrated ``before`` too far, or None."""
+    df = abs(after.params[0] / before.params[0] - 1.0)
+    dl = abs(_lambda_n(after) - _lambda_n(before))
+    if not np.isfinite(df) or df > MAX_FOCAL_CHANGE:
+        return f"focal {before.params[0]:.1f} -> {after.params[0]:.1f} px"
+    if not np.isfinite(dl) or dl > MAX_LAMBDA_CHANGE:
+        return f"lambda_n {_lambda_n(before):.3f} -> {_lambda_n(after):.3f}"
+    return None
+
+
+def refine_with_guard(reconstruction, cache, options: pycolmap.IncrementalPipelineOptions,
+                      max_refinements: int = 10):
+    """COLMAP's iterative global refinement (retriangulation, track completion
+    and merging, global BA, filtering, repeated until the model settles) with
+    the intrinsics freed; a camera that moves beyond ``MAX_FOCAL_CHANGE`` /
+    ``MAX_LAMBDA_CHANGE`` from where mapping held it is held there instead
+    (and the refinement redone). ``options`` are the mapping's own. Returns the
+    refined reconstruction (a new one) and ``{camera_id: reason}`` of the
+    cameras held."""
+    trial = _refined(reconstruction, cache, options, (), max_refinements)
+    held = {cid: why for cid, cam in trial.cameras.items() if (why := _moved(reconstruction.camera(cid), cam))}
+    if not held:
+        return trial, held
+    for cid, why in held.items():
+        log.warning("camera %d: bundle adjustment moved it too far (%s); keeping the calibrated camera", cid, why)
+    return _refined(reconstruction, cache, options, held, max_refinements), held
+
+
+def _refined(reconstruction, cache, options, constant_cameras, max_refinements: int):
+    rec = copy.deepcopy(reconstruction)
+    ba = options.get_global_bundle_adjustment()
+    ba.refine_focal_length = ba.refine_extra_params = True
+    ba.refine_principal_point = options.ba_refine_principal_point
+    mapper = pycolmap.IncrementalMapper(cache)
+    mapper.begin_reconstruction(rec)
+    if constant_cameras:
+        # COLMAP's global refinement has no per-camera switch: adjust once with
+        # those cameras constant, then retriangulate and filter around it.
+        refine_globally(rec, options.ba_refine_principal_point, options.num_threads, constant_cameras)
+        mapper.complete_and_merge_tracks(options.get_triangulation())
+        mapper.filter_points(options.get_mapper())
+        refine_globally(rec, options.ba_refine_principal_point, options.num_threads, constant_cameras)
+    else:
+        mapper.iterative_global_refinement(max_refinements, options.ba_global_max_refinement_change,
+                                           options.get_mapper(), ba, options.get_triangulation())
+    mapper.end_reconstruction(False)
+    rec.update_point_3d_errors()
+    return rec

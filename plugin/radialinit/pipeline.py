@@ -1,0 +1,251 @@
+"""The whole run: images → database → per-camera calibration → start →
+mapping → outputs (:func:`reconstruct`), and the same features under our start
+and COLMAP's two baselines side by side (:func:`compare`).
+
+``init="radial"`` (ours): every camera calibrated from many pairs
+(:mod:`radialinit.calibrate`), every pair re-verified with those cameras, the
+initial pair chosen for parallax (:mod:`radialinit.start`), mapping with the
+intrinsics held, then freed in a guarded global bundle adjustment
+(:mod:`radialinit.mapping`). When the calibration is not trustworthy, or the
+start fails, it runs COLMAP's default instead and says so (``init.fallback``).
+
+``init="colmap"``: COLMAP's default (``SIMPLE_RADIAL``, focal 1.2·max(w, h),
+no prior, its own initial pair). ``init="colmap-division"``: the same with a
+``SIMPLE_DIVISION`` camera from k = 0.
+"""
+
+from __future__ import annotations
+
+import logging
+import shutil
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pycolmap
+
+from radialinit._validate import check_positive
+from radialinit.calibrate import CalibrationOptions, calibrate_cameras
+from radialinit.database import (CAMERA_MODES, check_images, list_images, prepare_database, reverify_pairs,
+                                 set_camera_model, write_cameras)
+from radialinit.errors import ReconstructionError
+from radialinit.mapping import colmap_mapping, continue_mapping, pipeline_options, refine_with_guard
+from radialinit.outputs import MethodResult, staged_output, write_result
+from radialinit.start import choose_initial_pair, seed_reconstruction
+
+log = logging.getLogger(__name__)
+
+INIT_METHODS = ("radial", "colmap", "colmap-division")
+BASELINE_MODELS = {"colmap": "SIMPLE_RADIAL", "colmap-division": "SIMPLE_DIVISION"}
+
+
+@dataclass
+class ReconstructOptions:
+    """Options of :func:`reconstruct`. ``num_threads=-1`` uses every core.
+    ``threshold_px`` is the two-view inlier threshold of the calibration (in
+    distorted pixels); ``min_pair_inliers`` the verified inliers the initial
+    pair needs."""
+
+    init: str = "radial"
+    camera_mode: str = "single"
+    focal_prior: float | None = None
+    num_threads: int = -1
+    seed: int = 0
+    threshold_px: float = 2.0
+    min_pair_inliers: int = 100
+    refine_principal_point: bool = False
+    show_progress: bool = True
+
+    def check(self) -> "ReconstructOptions":
+        if self.init not in INIT_METHODS:
+            raise ValueError(f"init must be one of {', '.join(INIT_METHODS)}, got {self.init!r}")
+        if self.camera_mode not in CAMERA_MODES:
+            raise ValueError(f"camera_mode must be one of {', '.join(CAMERA_MODES)}, got {self.camera_mode!r}")
+        if self.focal_prior is not None:
+            check_positive(self.focal_prior, "focal_prior")
+        if not isinstance(self.num_threads, int) or self.num_threads == 0 or self.num_threads < -1:
+            raise ValueError(f"num_threads must be a positive integer or -1, got {self.num_threads!r}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
+        check_positive(self.threshold_px, "threshold_px")
+        if not isinstance(self.min_pair_inliers, int) or self.min_pair_inliers < 8:
+            raise ValueError(f"min_pair_inliers must be an integer >= 8, got {self.min_pair_inliers!r}")
+        return self
+
+
+@contextmanager
+def _step(name: str, timings: dict):
+    """Log a pipeline step and record its duration in ``timings``."""
+    log.info("%s ...", name)
+    t = time.perf_counter()
+    yield
+    timings[name] = round(time.perf_counter() - t, 3)
+    log.debug("%s: %.2f s", name, timings[name])
+
+
+def map_database(database, image_dir, opts: ReconstructOptions, cancellation_token=None) -> MethodResult:
+    """Run ``opts.init`` on a prepared database (which it changes: cameras,
+    two-view geometries)."""
+    t0 = time.perf_counter()
+    if opts.init != "radial":
+        models = _colmap_baseline(database, image_dir, opts, opts.init)
+        return MethodResult(opts.init, models, {"method": opts.init, "fallback": None}, time.perf_counter() - t0)
+    models, info, votes = _radial_mapping(database, image_dir, opts, cancellation_token)
+    return MethodResult("radial", models, info, time.perf_counter() - t0, votes)
+
+
+def _colmap_baseline(database, image_dir, opts: ReconstructOptions, init: str, reverify: bool = False) -> list:
+    """COLMAP's own start with its own camera (no prior: its verification is
+    then the one :func:`prepare_database` already ran, unless ``reverify``)."""
+    set_camera_model(database, BASELINE_MODELS[init])
+    if reverify:
+        reverify_pairs(database, opts.num_threads, opts.seed)
+    with _step(f"incremental mapping ({init})", {}):
+        return colmap_mapping(database, pipeline_options(opts.num_threads, opts.seed, image_dir), opts.show_progress)
+
+
+def _calibration_options(opts: ReconstructOptions) -> CalibrationOptions:
+    return CalibrationOptions(threshold_px=opts.threshold_px, num_threads=opts.num_threads, seed=opts.seed)
+
+
+def _lambda_votes(calib: dict, evidence, grid) -> dict:
+    """Per camera: the summed clipped λ profiles of its voting pairs, and the λ chosen (for the report)."""
+    out = {}
+    for cid, cal in calib.items():
+        profiles = [v.profile for e in evidence for v in e.votes if v.camera_id == cid and v.lambda_informative]
+        if profiles:
+            total = np.sum([np.minimum(np.nan_to_num(p, nan=10.0), 10.0) for p in profiles], axis=0)
+            out[int(cid)] = {"lambda": np.asarray(grid).tolist(), "cost": (total - total.min()).tolist(),
+                             "chosen": cal.lambda_n, "num_pairs": len(profiles)}
+    return out
+
+
+def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_token):
+    timings: dict = {}
+    info: dict = {"method": "radial", "timings_s": timings}
+    copts = _calibration_options(opts)
+    with _step("calibrating every camera from many pairs", timings):
+        calib, evidence, stats = calibrate_cameras(database, image_dir, copts, opts.show_progress)
+    if opts.focal_prior is not None:
+        for cal in calib.values():
+            cal.focal, cal.num_focal_pairs = float(opts.focal_prior), 0
+            if cal.lambda_n is not None:
+                cal.trusted, cal.reason = True, ""
+    info.update(calibration={str(c): cal.to_dict() for c, cal in calib.items()}, calibration_stats=stats,
+                pairs=[e.to_dict() for e in evidence])
+    votes = _lambda_votes(calib, evidence, copts.grid)
+    untrusted = [cal for cal in calib.values() if not cal.trusted]
+    if untrusted:
+        reason = "; ".join(f"camera {c.camera_id}: {c.reason}" for c in untrusted)
+        return _fallback(database, image_dir, opts, info, f"calibration not trustworthy ({reason})", False), info, votes
+    cams = [cal.camera() for cal in calib.values()]
+    with _step("re-verifying every pair with the calibrated cameras", timings):
+        write_cameras(database, cams)
+        reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token, compute_relative_pose=True)
+    init = choose_initial_pair(database, opts.min_pair_inliers)
+    if init is None:
+        return _fallback(database, image_dir, opts, info, "no verified pair with enough inliers and parallax"), \
+            info, votes
+    info["initial_pair"] = init.to_dict()
+    log.info("initial pair %s / %s: %d inliers, median triangulation angle %.1f deg", *init.image_names,
+             init.num_inliers, init.tri_angle_deg)
+    po = pipeline_options(opts.num_threads, opts.seed, image_dir, cams, refine_intrinsics=False)
+    with _step("seeding the reconstruction with the initial pair", timings):
+        try:
+            cache, manager = seed_reconstruction(database, init, po)
+        except ReconstructionError as e:
+            return _fallback(database, image_dir, opts, info, f"seeding failed: {e}"), info, votes
+    with _step("incremental mapping, intrinsics held", timings):
+        models = continue_mapping(cache, manager, po, opts.show_progress)
+    if not models:
+        return _fallback(database, image_dir, opts, info, "mapping from our initial pair registered nothing"), \
+            info, votes
+    po_free = pipeline_options(opts.num_threads, opts.seed, image_dir, cams, refine_intrinsics=True,
+                               refine_principal_point=opts.refine_principal_point)
+    with _step("global refinement, intrinsics freed", timings):
+        refined = [refine_with_guard(rec, cache, po_free) for rec in models]
+    info["cameras_kept_calibrated"] = {str(c): why for _, kept in refined for c, why in kept.items()}
+    info["fallback"] = None
+    return [rec for rec, _ in refined], info, votes
+
+
+def _fallback(database, image_dir, opts: ReconstructOptions, info: dict, reason: str, cameras_written=True) -> list:
+    """COLMAP's default start (``SIMPLE_RADIAL``, no prior) instead of ours."""
+    log.warning("using COLMAP's default initialisation (SIMPLE_RADIAL) instead of ours: %s", reason)
+    info["fallback"] = reason
+    info["fallback_method"] = "colmap"
+    return _colmap_baseline(database, image_dir, opts, "colmap", reverify=cameras_written)
+
+
+def _check_paths(image_dir, output_dir) -> None:
+    if Path(output_dir).resolve() == Path(image_dir).resolve():
+        raise ReconstructionError("OUTPUT_DIR must not be the image folder")
+
+
+def _prepare(db, image_dir, names, opts: ReconstructOptions, database, cancellation_token) -> None:
+    prepare_database(db, image_dir, names, opts.camera_mode, opts.num_threads, opts.seed, database,
+                     cancellation_token)
+
+
+def reconstruct(image_dir, output_dir, options: ReconstructOptions | None = None, database=None,
+                cancellation_token=None) -> dict:
+    """Images → ``output_dir/{database.db, sparse/<i>/, summary.json}``.
+    Returns the summary. The images and a given ``database`` are only read."""
+    opts = (options or ReconstructOptions()).check()
+    t0 = time.perf_counter()
+    _check_paths(image_dir, output_dir)
+    names = list_images(image_dir)
+    check_images(image_dir, names, opts.camera_mode)
+    with staged_output(output_dir) as stage:
+        db = stage / "database.db"
+        _prepare(db, image_dir, names, opts, database, cancellation_token)
+        result = map_database(db, image_dir, opts, cancellation_token)
+        if not result.models:
+            raise ReconstructionError(f"--init {opts.init}: no image pair could initialise a model "
+                                      "(too few matches or too little parallax)")
+        summary = write_result(stage, result, len(names), time.perf_counter() - t0)
+    return summary
+
+
+def compare(image_dir, output_dir, options: ReconstructOptions | None = None, ground_truth=None, database=None,
+            cancellation_token=None) -> dict:
+    """Our initialisation and both COLMAP baselines on the same features:
+    ``output_dir/<method>/{database.db, sparse/, summary.json}``, and
+    ``report.html`` / ``report.json`` (with ground-truth errors if
+    ``ground_truth`` names a COLMAP model). Returns the report."""
+    from radialinit.report import write_report
+
+    opts = (options or ReconstructOptions()).check()
+    t0 = time.perf_counter()
+    _check_paths(image_dir, output_dir)
+    names = list_images(image_dir)
+    check_images(image_dir, names, opts.camera_mode)
+    gt = _read_ground_truth(ground_truth) if ground_truth is not None else None
+    with staged_output(output_dir) as stage:
+        shared_db = stage / "database.db"
+        _prepare(shared_db, image_dir, names, opts, database, cancellation_token)
+        features_s = time.perf_counter() - t0
+        methods = {}
+        for init in INIT_METHODS:
+            log.info("%s ...", init)
+            sub = stage / init
+            sub.mkdir()
+            shutil.copyfile(shared_db, sub / "database.db")
+            result = map_database(sub / "database.db", image_dir, replace(opts, init=init), cancellation_token)
+            summary = write_result(sub, result, len(names), features_s + result.runtime_s)
+            summary["features_runtime_s"] = features_s
+            methods[init] = (result.models, summary, result.lambda_votes)
+        report = write_report(stage, image_dir, methods, gt)
+    return report
+
+
+def _read_ground_truth(path):
+    p = Path(path)
+    if not p.is_dir() or not any((p / f).exists() for f in ("images.txt", "images.bin")):
+        raise ReconstructionError(f"ground truth {p} is not a COLMAP model folder (cameras/images .txt or .bin)")
+    try:
+        return pycolmap.Reconstruction(str(p))
+    except Exception as e:
+        raise ReconstructionError(f"cannot read ground truth {p}: {e}") from None

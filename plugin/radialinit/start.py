@@ -1,0 +1,137 @@
+"""The start: the initial pair, chosen for parallax with the calibrated cameras,
+and the reconstruction seeded with it.
+
+After every pair was re-verified with our cameras (which carry a focal prior,
+so COLMAP estimates E on their bearing rays, with our λ), each verified pair
+has a relative pose and a median triangulation angle. The initial pair is the
+one with the most inliers among those that see the scene under a large enough
+angle; the angle bound is relaxed step by step when no pair reaches it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pycolmap
+
+from radialinit.database import open_database
+from radialinit.errors import ReconstructionError
+
+__all__ = ["InitialPair", "choose_initial_pair", "seed_reconstruction", "TRI_ANGLE_STEPS_DEG"]
+
+TRI_ANGLE_STEPS_DEG = (16.0, 8.0, 4.0, 2.0)
+POSED_CONFIGS = ("CALIBRATED", "UNCALIBRATED", "PLANAR", "PLANAR_OR_PANORAMIC")  # with a translation
+
+
+@dataclass
+class InitialPair:
+    """A verified pair and its ``cam2_from_cam1`` (|t| = 1) from the database."""
+
+    image_id1: int
+    image_id2: int
+    image_names: tuple[str, str]
+    num_inliers: int
+    tri_angle_deg: float
+    min_tri_angle_deg: float  # the bound it was chosen under
+    R: np.ndarray
+    t: np.ndarray
+
+    @property
+    def cam2_from_cam1(self) -> pycolmap.Rigid3d:
+        return pycolmap.Rigid3d(pycolmap.Rotation3d(self.R), self.t.reshape(3, 1))
+
+    def to_dict(self) -> dict:
+        return {"pair": list(self.image_names), "image_ids": [self.image_id1, self.image_id2],
+                "num_inliers": self.num_inliers, "tri_angle_deg": self.tri_angle_deg,
+                "min_tri_angle_deg": self.min_tri_angle_deg}
+
+
+def triangulation_angles_deg(rays1, rays2, R, t) -> np.ndarray:
+    """Angle at each point between its two viewing rays (unit rays in each
+    camera's frame, ``cam2_from_cam1 = (R, t)``), the point being the midpoint
+    of the rays' closest approach; NaN for a point behind either camera.
+    In camera 2's frame, camera 1 sits at t and looks along ``a = R r1``."""
+    a, b, t = np.asarray(rays1) @ np.asarray(R).T, np.asarray(rays2), np.asarray(t, float).reshape(3)
+    ab, at, bt = np.einsum("ij,ij->i", a, b), a @ t, b @ t
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # argmin |t + d1 a - d2 b|² (normal equations)
+        d1 = (ab * bt - at) / (1.0 - ab**2)
+        d2 = (bt - ab * at) / (1.0 - ab**2)
+        X = 0.5 * (t + d1[:, None] * a + d2[:, None] * b)
+        v1, v2 = X - t, X
+        cos = np.einsum("ij,ij->i", v1, v2) / (np.linalg.norm(v1, axis=1) * np.linalg.norm(v2, axis=1))
+    angles = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return np.where((d1 > 0) & (d2 > 0), angles, np.nan)
+
+
+def _verified_pairs(database) -> tuple[list[tuple], dict]:
+    """``(id1, id2, num_inliers, median_tri_angle_deg, R, t)`` of every pair with a relative pose."""
+    rows = []
+    with open_database(database) as db:
+        images = {im.image_id: im for im in db.read_all_images()}
+        cameras = {c.camera_id: c for c in db.read_all_cameras()}
+        pair_ids, counts = db.read_two_view_geometry_num_inliers()
+        for pair_id, n in zip(pair_ids, counts):
+            id1, id2 = pycolmap.pair_id_to_image_pair(pair_id)
+            g = db.read_two_view_geometry(id1, id2)
+            pose = g.cam2_from_cam1
+            if pose is None or pycolmap.TwoViewGeometryConfiguration(g.config).name not in POSED_CONFIGS:
+                continue
+            t = np.asarray(pose.translation, float).reshape(3)
+            if not np.linalg.norm(t) > 0:
+                continue
+            m = np.asarray(g.inlier_matches, dtype=np.int64).reshape(-1, 2)
+            k1, k2 = db.read_keypoints(id1)[m[:, 0], :2], db.read_keypoints(id2)[m[:, 1], :2]
+            r1 = cameras[images[id1].camera_id].cam_ray_from_img(k1.astype(float))
+            r2 = cameras[images[id2].camera_id].cam_ray_from_img(k2.astype(float))
+            R = np.asarray(pose.rotation.matrix())
+            angles = triangulation_angles_deg(_unit(r1), _unit(r2), R, t / np.linalg.norm(t))
+            angle = float(np.nanmedian(angles)) if np.isfinite(angles).any() else 0.0
+            rows.append((int(id1), int(id2), int(n), angle, R, t / np.linalg.norm(t)))
+    return rows, {i: im.name for i, im in images.items()}
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def choose_initial_pair(database, min_inliers: int = 100, tri_angle_steps=TRI_ANGLE_STEPS_DEG) -> InitialPair | None:
+    """The verified pair with the most inliers whose median triangulation angle
+    reaches the first reachable bound of ``tri_angle_steps``; None if none does."""
+    rows, names = _verified_pairs(database)
+    for bound in tri_angle_steps:
+        ok = [r for r in rows if r[2] >= min_inliers and r[3] >= bound]
+        if ok:
+            id1, id2, n, angle, R, t = max(ok, key=lambda r: (r[2], r[3], -r[0], -r[1]))
+            return InitialPair(id1, id2, (names[id1], names[id2]), n, angle, bound, R, t)
+    return None
+
+
+def seed_reconstruction(database, init: InitialPair, options: pycolmap.IncrementalPipelineOptions):
+    """Register ``init``'s pair with its verified pose and the database cameras
+    through ``IncrementalMapper``, triangulate, run a global BA. Returns
+    ``(database_cache, reconstruction_manager)`` for
+    :func:`radialinit.mapping.continue_mapping`; raises ReconstructionError if
+    too little triangulates."""
+    with open_database(database) as db:
+        cache = pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
+    manager = pycolmap.ReconstructionManager()
+    rec = manager.get(manager.add())
+    mapper = pycolmap.IncrementalMapper(cache)
+    mapper.begin_reconstruction(rec)
+    mapper_options = options.get_mapper()
+    # Positional: the binding's keyword names are shifted.
+    mapper.register_initial_image_pair(mapper_options, init.image_id1, init.image_id2, init.cam2_from_cam1)
+    tri = options.get_triangulation()
+    tri.ignore_two_view_tracks = False  # with two images registered, every track is a two-view one
+    for image_id in (init.image_id1, init.image_id2):
+        mapper.triangulate_image(tri, image_id)
+    if rec.num_points3D() < 16:
+        mapper.end_reconstruction(True)
+        raise ReconstructionError(f"the initial pair triangulated only {rec.num_points3D()} points")
+    mapper.adjust_global_bundle(mapper_options, options.get_global_bundle_adjustment())
+    mapper.filter_points(mapper_options)
+    mapper.end_reconstruction(False)
+    return cache, manager

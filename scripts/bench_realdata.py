@@ -1,0 +1,186 @@
+"""Ours vs COLMAP's baselines on the real fisheye sets of ../shared/realdata/.
+
+For each set it runs ``radialinit.pipeline.compare`` (our start, COLMAP's
+default ``SIMPLE_RADIAL`` and ``SIMPLE_DIVISION`` from k = 0, on the same SIFT
+features) and measures, against the set's calibration and poses:
+
+* registered images;
+* rotation error (median, degrees) and camera-centre error (median, relative
+  to the spread of the true centres) after a similarity alignment;
+* ray-angle calibration error: the angle between the true viewing ray (the
+  set's own lens model, through ``lens.py``) and the estimated camera's ray, on
+  a 4-px grid of the pixels whose true ray is at most ``--max-theta`` degrees off
+  the axis (90 by default: COLMAP's cameras cannot represent rays beyond 90°),
+  mean and median;
+
+beside the best one-parameter division fit of the lens over the same pixels
+(the floor of any ``SIMPLE_DIVISION`` calibration). The images are read where
+they are (``boofcv_theta_fisheye``: its 18 verified group-A images, linked into
+a temporary folder); nothing is copied into the project.
+
+    python scripts/bench_realdata.py [--threads 2] [--sets boofcv babelcalib] [--seed 0] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pycolmap
+
+from radialinit import pipeline, report
+from radialinit.database import quiet_colmap
+
+ROOT = Path(__file__).resolve().parents[1]
+REALDATA = ROOT.parent / "shared" / "realdata"
+
+SETS = {
+    "boofcv": {"dir": "boofcv_theta_fisheye", "images": "images/chessboard", "camera": "chessboard",
+               "kb4": "chessboard_kb4_fit", "division": "chessboard_division_fit_le90deg",
+               "only": lambda name, pose: pose.get("verified", False)},
+    "babelcalib": {"dir": "babelcalib_ov_cube", "images": "images", "camera": "ov01", "kb4": "ov01",
+                   "division": "ov01_division_fit_le90deg", "only": lambda name, pose: True},
+}
+
+
+def _lens():
+    sys.path.insert(0, str(REALDATA))
+    import lens  # noqa: E402  (the shared folder's own module, not the project's)
+
+    return lens
+
+
+def _ground_truth(spec, names, out: Path) -> Path:
+    """The set's poses as a COLMAP text model (camera: its OPENCV_FISHEYE fit), for the pose errors."""
+    base = REALDATA / spec["dir"]
+    cal = json.loads((base / "calibration.json").read_text())["cameras"][spec["kb4"]]
+    poses = json.loads((base / "poses.json").read_text())["images"]
+    params = cal.get("colmap_OPENCV_FISHEYE")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "cameras.txt").write_text(f"1 OPENCV_FISHEYE {cal['width']} {cal['height']} "
+                                     + " ".join(repr(float(v)) for v in params) + "\n")
+    lines = []
+    for i, name in enumerate(names, start=1):
+        T = np.asarray(poses[name]["cam_from_world"], float)
+        x, y, z, w = (float(v) for v in pycolmap.Rotation3d(T[:3, :3]).quat)
+        tx, ty, tz = (float(v) for v in T[:3, 3])
+        lines += [f"{i} {w!r} {x!r} {y!r} {z!r} {tx!r} {ty!r} {tz!r} 1 {name}", ""]
+    (out / "images.txt").write_text("\n".join(lines) + "\n")
+    (out / "points3D.txt").write_text("")
+    return out
+
+
+def _rays(camera, pixels) -> np.ndarray:
+    """Unit rays of an estimated COLMAP camera; the division models in closed
+    form, valid beyond 90° (COLMAP's own unprojection folds them back)."""
+    if camera.model.name in ("SIMPLE_DIVISION", "DIVISION"):
+        p = camera.params
+        f = (p[0], p[0]) if camera.model.name == "SIMPLE_DIVISION" else (p[0], p[1])
+        c, k = p[-3:-1], p[-1]
+        x, y = (pixels[:, 0] - c[0]) / f[0], (pixels[:, 1] - c[1]) / f[1]
+        rays = np.column_stack([x, y, 1.0 + k * (x * x + y * y)])
+    else:
+        rays = np.asarray(camera.cam_ray_from_img(pixels), dtype=float)
+    return rays / np.linalg.norm(rays, axis=1, keepdims=True)
+
+
+def _angles(a, b) -> np.ndarray:
+    return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b)))
+
+
+def ray_errors(true_cam, est_rays_fn, width, height, max_theta_deg) -> dict:
+    xs, ys = np.meshgrid(np.arange(2.0, width, 4.0), np.arange(2.0, height, 4.0))
+    px = np.column_stack([xs.ravel(), ys.ravel()])
+    true, ok = true_cam.unproject(px)
+    ok &= np.degrees(np.arccos(np.clip(true[:, 2], -1, 1))) <= max_theta_deg
+    with np.errstate(invalid="ignore"):
+        err = _angles(true[ok], est_rays_fn(px[ok]))
+    err = np.where(np.isfinite(err), err, 90.0)  # a pixel the camera cannot unproject counts as 90°
+    return {"ray_angle_error_deg_mean": float(err.mean()), "ray_angle_error_deg_median": float(np.median(err))}
+
+
+def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float) -> dict:
+    lens = _lens()
+    spec = SETS[key]
+    base = REALDATA / spec["dir"]
+    poses = json.loads((base / "poses.json").read_text())["images"]
+    names = sorted((n for n, p in poses.items() if spec["only"](n, p)), key=lambda n: (len(n), n))
+    image_dir = work / f"{key}_images"
+    image_dir.mkdir(parents=True, exist_ok=True)
+    for n in names:
+        link = image_dir / n
+        if not link.exists():
+            link.symlink_to(base / spec["images"] / n)
+    gt = _ground_truth(spec, names, work / f"{key}_gt")
+    cal_json = base / "calibration.json"
+    true_cam = lens.load_camera(cal_json, spec["camera"], convention="colmap")
+    fit = lens.load_camera(cal_json, spec["division"], convention="colmap")
+    width, height = json.loads(cal_json.read_text())["cameras"][spec["camera"]]["width"], \
+        json.loads(cal_json.read_text())["cameras"][spec["camera"]]["height"]
+    opts = pipeline.ReconstructOptions(num_threads=threads, seed=seed, show_progress=False)
+    t0 = time.perf_counter()
+    rep = pipeline.compare(image_dir, work / key, opts)
+    rows = {"best division fit": ray_errors(true_cam, lambda p: fit.unproject(p)[0], width, height, max_theta)}
+    for method, r in rep["methods"].items():
+        row = {"registered": f"{r['num_registered_images']}/{r['num_images']}",
+               "num_registered_images": r["num_registered_images"], "runtime_s": r["runtime_s"],
+               "fallback": r["init"].get("fallback")}
+        sparse = work / key / method / "sparse" / "0"
+        if sparse.is_dir():
+            rec = pycolmap.Reconstruction(str(sparse))
+            errs = report.pose_errors(rec, pycolmap.Reconstruction(str(gt)))
+            row.update({k: errs.get(k) for k in ("rotation_error_deg_median", "centre_error_rel_median")})
+            cam = next(iter(rec.cameras.values()))
+            row.update(ray_errors(true_cam, lambda p: _rays(cam, p), width, height, max_theta))
+            row["camera"] = f"{cam.model.name} " + ", ".join(f"{v:.4g}" for v in cam.params)
+        rows[method] = row
+    rows["_runtime_s"] = time.perf_counter() - t0
+    return rows
+
+
+def _fmt(v, spec):
+    return "-" if v is None else format(v, spec)
+
+
+def print_table(results: dict) -> None:
+    print(f"{'set':12s} {'method':18s} {'registered':>10s} {'rot med °':>9s} {'centre rel':>10s} "
+          f"{'ray mean °':>10s} {'ray med °':>9s}  camera")
+    for key, rows in results.items():
+        for method, r in rows.items():
+            if method.startswith("_"):
+                continue
+            print(f"{key:12s} {method:18s} {r.get('registered', '-'):>10s} "
+                  f"{_fmt(r.get('rotation_error_deg_median'), '9.3f')} {_fmt(r.get('centre_error_rel_median'), '10.4f')} "
+                  f"{_fmt(r.get('ray_angle_error_deg_mean'), '10.3f')} {_fmt(r.get('ray_angle_error_deg_median'), '9.3f')}  "
+                  f"{r.get('camera', '')}" + (f"  (fallback: {r['fallback']})" if r.get("fallback") else ""))
+        print(f"{key:12s} (all three methods in {rows['_runtime_s']:.0f} s)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--sets", nargs="*", choices=sorted(SETS), default=sorted(SETS))
+    parser.add_argument("--max-theta", type=float, default=90.0, help="largest true ray angle evaluated (deg)")
+    parser.add_argument("--keep", type=Path, help="keep the outputs here")
+    parser.add_argument("--json", type=Path, help="also write the numbers here")
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    quiet_colmap()
+    if not REALDATA.is_dir():
+        sys.exit(f"no real data at {REALDATA}")
+    work = args.keep or Path(tempfile.mkdtemp(prefix="bench_realdata_"))
+    results = {k: run_set(k, work, args.threads, args.seed, args.max_theta) for k in args.sets}
+    print_table(results)
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()

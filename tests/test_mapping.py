@@ -1,0 +1,65 @@
+"""Mapping: the guarded refinement that frees the intrinsics after mapping."""
+
+import copy
+from pathlib import Path
+
+import pycolmap
+import pytest
+
+from radialinit import mapping, report
+from radialinit.database import extract_and_match, open_database, quiet_colmap, reverify_pairs, write_cameras
+from radialinit.start import choose_initial_pair, seed_reconstruction
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
+ROOM = EXAMPLE / "room_division"
+THREADS = 2
+
+quiet_colmap()
+
+
+@pytest.fixture(scope="module")
+def room_model(tmp_path_factory):
+    """Six room images mapped with the true camera held; returns (model, cache, options)."""
+    db = tmp_path_factory.mktemp("mapping_room") / "database.db"
+    extract_and_match(db, ROOM / "images", [f"room_{i:02d}.jpg" for i in range(2, 8)], num_threads=THREADS)
+    cam = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
+    cam.camera_id = 1
+    write_cameras(db, [cam])
+    reverify_pairs(db, THREADS, compute_relative_pose=True)
+    po = mapping.pipeline_options(THREADS, 0, ROOM / "images", [cam], refine_intrinsics=False)
+    cache, manager = seed_reconstruction(db, choose_initial_pair(db), po)
+    (model,) = mapping.continue_mapping(cache, manager, po)
+    free = mapping.pipeline_options(THREADS, 0, ROOM / "images", [cam], refine_intrinsics=True)
+    return model, cache, free
+
+
+def test_refinement_frees_the_intrinsics_within_the_guard(room_model):
+    model, cache, po = room_model
+    cam = model.camera(1)
+    cam.params = [315.0, 320.0, 240.0, -0.36]  # 5 % off: refinement may move it back
+    start = copy.deepcopy(model)
+    refined, held = mapping.refine_with_guard(start, cache, po)
+    assert held == {}
+    assert refined.camera(1).params[0] == pytest.approx(300.0, rel=0.01)
+    assert start.camera(1).params[0] == 315.0  # the input is not changed
+    errs = report.ground_truth_errors(refined, ROOM / "ground_truth")
+    assert errs["rotation_error_deg_median"] < 0.3 and errs["ray_angle_error_deg_mean"] < 0.1
+
+
+def test_a_camera_moved_beyond_its_bounds_is_held(room_model):
+    model, cache, po = room_model
+    start = copy.deepcopy(model)
+    start.camera(1).params = [500.0, 320.0, 240.0, -0.36 * (500 / 300) ** 2]  # same λ_n, focal 67 % off
+    refined, held = mapping.refine_with_guard(start, cache, po)
+    assert list(held) == [1] and "focal" in held[1]
+    assert refined.camera(1).params[0] == 500.0  # kept where mapping held it
+    assert refined.num_reg_images() == start.num_reg_images()
+
+
+def test_moved_measures_focal_and_lambda():
+    a = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
+    b = copy.copy(a)
+    b.params = [310.0, 320.0, 240.0, -0.36]
+    assert mapping._moved(a, b) is None
+    b.params = [300.0, 320.0, 240.0, -0.36 + 0.6 * (300 / 320) ** 2]
+    assert "lambda_n" in mapping._moved(a, b)

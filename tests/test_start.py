@@ -1,0 +1,90 @@
+"""The start: triangulation angles, the initial pair chosen for parallax, and
+the reconstruction seeded with its verified pose."""
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pycolmap
+import pytest
+
+from radialinit import start
+from radialinit.database import extract_and_match, quiet_colmap, reverify_pairs, write_cameras
+from radialinit.mapping import continue_mapping, pipeline_options
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
+ROOM = EXAMPLE / "room_division"
+THREADS = 2
+
+quiet_colmap()
+
+
+def _angle_deg(u, v):
+    u, v = np.asarray(u, float), np.asarray(v, float)
+    return float(np.degrees(np.arccos(np.clip(u @ v / np.linalg.norm(u) / np.linalg.norm(v), -1, 1))))
+
+
+def test_triangulation_angles():
+    rng = np.random.default_rng(1)
+    X = rng.uniform([-2, -2, 4], [2, 2, 8], size=(50, 3))
+    R = pycolmap.Rotation3d(np.array([0.0, 0.2, 0.0])).matrix()
+    t = np.array([-1.0, 0.0, 0.1])
+    X2 = X @ R.T + t
+    r1 = X / np.linalg.norm(X, axis=1, keepdims=True)
+    r2 = X2 / np.linalg.norm(X2, axis=1, keepdims=True)
+    c2 = -R.T @ t
+    expected = [_angle_deg(x, x - c2) for x in X]
+    np.testing.assert_allclose(start.triangulation_angles_deg(r1, r2, R, t), expected, atol=1e-9)
+    # A point behind camera 1 has no angle.
+    assert np.isnan(start.triangulation_angles_deg(-r1[:1], r2[:1], R, t)[0])
+
+
+@pytest.fixture(scope="module")
+def room_db(tmp_path_factory):
+    """Four room images, verified with the true camera (exact division model) and relative poses."""
+    db = tmp_path_factory.mktemp("start_room") / "database.db"
+    extract_and_match(db, ROOM / "images", ["room_03.jpg", "room_04.jpg", "room_05.jpg", "room_06.jpg"],
+                      num_threads=THREADS)
+    cam = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
+    cam.camera_id = 1
+    write_cameras(db, [cam])
+    reverify_pairs(db, THREADS, compute_relative_pose=True)
+    return db
+
+
+def test_choose_initial_pair_prefers_parallax_then_inliers(room_db):
+    rows, names = start._verified_pairs(room_db)
+    assert len(rows) == 6
+    init = start.choose_initial_pair(room_db, min_inliers=100)
+    assert init is not None and init.num_inliers >= 100
+    eligible = [r for r in rows if r[2] >= 100 and r[3] >= init.min_tri_angle_deg]
+    assert init.num_inliers == max(r[2] for r in eligible)
+    assert init.tri_angle_deg >= init.min_tri_angle_deg
+    gt = pycolmap.Reconstruction(str(ROOM / "ground_truth"))
+    a, b = (gt.find_image_with_name(n).cam_from_world() for n in init.image_names)
+    rel = b * a.inverse()
+    assert _angle_deg(init.t, rel.translation) < 2.0
+    R_err = init.R @ rel.rotation.matrix().T
+    assert np.degrees(np.arccos(np.clip((np.trace(R_err) - 1) / 2, -1, 1))) < 0.5
+    # No pair reaches 90°: the bound relaxes to the next step.
+    relaxed = start.choose_initial_pair(room_db, 100, tri_angle_steps=(90.0, 1.0))
+    assert relaxed is not None and relaxed.min_tri_angle_deg == 1.0
+    assert start.choose_initial_pair(room_db, min_inliers=10**6) is None
+
+
+def test_seed_reconstruction_keeps_the_pair_and_pose(room_db, tmp_path):
+    db = tmp_path / "database.db"
+    shutil.copyfile(room_db, db)
+    init = start.choose_initial_pair(db)
+    with pycolmap.Database.open(db) as d:
+        cams = d.read_all_cameras()
+    po = pipeline_options(THREADS, 0, ROOM / "images", cams, refine_intrinsics=False)
+    cache, manager = start.seed_reconstruction(db, init, po)
+    rec = manager.get(0)
+    assert sorted(rec.reg_image_ids()) == sorted([init.image_id1, init.image_id2])
+    assert rec.num_points3D() > 200
+    rel = rec.image(init.image_id2).cam_from_world() * rec.image(init.image_id1).cam_from_world().inverse()
+    assert _angle_deg(rel.translation, init.t) < 1.0
+    models = continue_mapping(cache, manager, po)
+    assert models[0].num_reg_images() == 4
+    assert list(models[0].camera(1).params) == [300.0, 320.0, 240.0, -0.36]  # held during mapping
