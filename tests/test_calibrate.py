@@ -98,7 +98,7 @@ def test_an_ambiguous_pair_does_not_decide_the_sign():
     assert calibrate.lambda_margin(ambiguous, GRID, OPTS.lambda_separation) < OPTS.min_lambda_margin
     wide = [_profile(*_pair(*WIDE, seed=s)[:2], norm, seed=s) for s in (5, 6)]
     informative = [p for p in wide + [ambiguous]
-                   if calibrate.lambda_margin(p, GRID, OPTS.lambda_separation) >= OPTS.min_lambda_margin]
+                   if calibrate.lambda_margin(p, GRID, OPTS.lambda_separation) >= OPTS.min_lambda_margin]  # ~500 inliers
     assert len(informative) == 2
     lam, _ = calibrate.pool_lambda(informative, GRID, OPTS.profile_clip, OPTS.lambda_separation)
     assert lam == pytest.approx(-0.4, abs=0.1)

@@ -63,3 +63,15 @@ def test_moved_measures_focal_and_lambda():
     assert mapping._moved(a, b) is None
     b.params = [300.0, 320.0, 240.0, -0.36 + 0.6 * (300 / 320) ** 2]
     assert "lambda_n" in mapping._moved(a, b)
+
+
+def test_principal_point_is_refined_only_where_asked(room_model):
+    model, cache, po = room_model
+    start = copy.deepcopy(model)
+    start.camera(1).params = [300.0, 326.0, 244.0, -0.36]  # 7 px off the true (320, 240)
+    held_pp, _ = mapping.refine_with_guard(start, cache, po)
+    assert (held_pp.camera(1).principal_point_x, held_pp.camera(1).principal_point_y) == (326.0, 244.0)
+    freed, held = mapping.refine_with_guard(start, cache, po, free_principal_points=[1])
+    assert held == {}
+    cam = freed.camera(1)
+    assert abs(cam.principal_point_x - 320.0) < 1.5 and abs(cam.principal_point_y - 240.0) < 1.5

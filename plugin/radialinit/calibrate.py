@@ -14,7 +14,12 @@ it determines each quantity, and only the pairs that do determine it vote:
    on a grid, F re-fitted with λ fixed (robust LM from the neighbouring grid
    point) and the MSAC cost of all putative matches, in units of τ² ("inliers
    lost"). A pair is informative on λ when the best λ far from its minimum costs
-   at least ``min_lambda_margin`` inliers more (no second mode, no flat valley).
+   at least ``min_lambda_margin`` inliers more (no second mode, no flat valley),
+   and at least ``min_lambda_margin_fraction`` of its inliers: a real lens is no
+   division lens, and on a short baseline that misfit alone, growing with the
+   number of matches, can make a wrong λ (even of the wrong sign) win by a few
+   inliers out of a thousand (measured on the rendered rig: 0.6–1.3 % for the
+   wrong-sign minima of frames 1–3 apart, 2–8 % for the right ones).
    The camera's λ minimises the sum of its informative pairs' profiles, each
    clipped at ``profile_clip``: a vote in which no single pair can outweigh
    many. A cross-camera pair (rigs, one camera per image) votes for both of its
@@ -60,7 +65,8 @@ class CalibrationOptions:
     min_matches: int = 30
     max_pairs_per_camera: int = 300
     lambda_separation: float = 0.4  # a second mode this far from the minimum ...
-    min_lambda_margin: float = 5.0  # ... must cost this many inliers more, or the pair does not vote
+    min_lambda_margin: float = 5.0  # ... must cost this many inliers more, or the pair does not vote,
+    min_lambda_margin_fraction: float = 0.02  # and this fraction of the pair's inliers (see below)
     profile_clip: float = 10.0
     min_lambda_pairs: int = 2
     max_focal_gap: float = 0.1
@@ -343,7 +349,8 @@ def _profile(pair: _Pair, calib: dict, opts: CalibrationOptions, camera_id: int)
     held = None if same else (calib[other].lambda_n if calib[other].lambda_n is not None else own_other)
     prof = lambda_profile(F, own, x1, x2, n1.scale, n2.scale, opts.grid, opts.threshold_px, held)
     vote = Vote(camera_id, profile=prof.tolist(), lambda_margin=lambda_margin(prof, opts.grid, opts.lambda_separation))
-    vote.lambda_informative = vote.lambda_margin >= opts.min_lambda_margin
+    vote.lambda_informative = vote.lambda_margin >= max(opts.min_lambda_margin,
+                                                        opts.min_lambda_margin_fraction * pair.evidence.num_inliers)
     pair.evidence.votes = [v for v in pair.evidence.votes if v.camera_id != camera_id] + [vote]
 
 

@@ -21,7 +21,7 @@ __all__ = ["ImageCircle", "detect_image_circle", "fit_circle"]
 
 MAX_IMAGES = 20
 TOLERANCE_PX = 1.5  # distance of a boundary point to its circle
-MIN_POINTS = 100  # boundary points on the circle (of 720 rays)
+MIN_POINTS = 60  # boundary points on the circle (of 720 rays)
 MIN_INLIER_FRACTION = 0.5  # of the rays that found an edge
 MIN_ARC_DEG = 180.0  # angular extent of the visible boundary
 

@@ -5,7 +5,8 @@ intrinsics.
 Staging (why): a calibrated camera given to COLMAP with its usual free
 intrinsics can diverge while the model is small (one real rig: f 251 → 8865).
 So our cameras stay fixed while images are registered; COLMAP's iterative
-global refinement then frees f and k on the whole model, and a guard keeps the
+global refinement then frees f and k on the whole model (and the principal
+point of a camera whose image circle did not give it), and a guard keeps the
 calibrated camera of any camera that this moves beyond what its evidence allows.
 """
 
@@ -23,10 +24,11 @@ from radialinit.database import open_database
 log = logging.getLogger(__name__)
 
 __all__ = ["pipeline_options", "continue_mapping", "colmap_mapping", "refine_globally", "refine_with_guard",
-           "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE"]
+           "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE", "MAX_PRINCIPAL_POINT_CHANGE"]
 
 MAX_FOCAL_CHANGE = 0.25  # relative
 MAX_LAMBDA_CHANGE = 0.5  # normalized units
+MAX_PRINCIPAL_POINT_CHANGE = 0.05  # of max(width, height)
 
 
 def pipeline_options(num_threads: int, seed: int, image_dir, cameras=(), refine_intrinsics: bool = True,
@@ -118,48 +120,72 @@ def _moved(before, after) -> str | None:
     """Why the refined camera ``after`` left the calibrated ``before`` too far, or None."""
     df = abs(after.params[0] / before.params[0] - 1.0)
     dl = abs(_lambda_n(after) - _lambda_n(before))
+    dc = float(np.hypot(after.principal_point_x - before.principal_point_x,
+                        after.principal_point_y - before.principal_point_y))
     if not np.isfinite(df) or df > MAX_FOCAL_CHANGE:
         return f"focal {before.params[0]:.1f} -> {after.params[0]:.1f} px"
     if not np.isfinite(dl) or dl > MAX_LAMBDA_CHANGE:
         return f"lambda_n {_lambda_n(before):.3f} -> {_lambda_n(after):.3f}"
+    if not np.isfinite(dc) or dc > MAX_PRINCIPAL_POINT_CHANGE * max(before.width, before.height):
+        return f"principal point moved {dc:.1f} px"
     return None
 
 
 def refine_with_guard(reconstruction, cache, options: pycolmap.IncrementalPipelineOptions,
-                      max_refinements: int = 10):
+                      free_principal_points=(), max_refinements: int = 10):
     """COLMAP's iterative global refinement (retriangulation, track completion
     and merging, global BA, filtering, repeated until the model settles) with
-    the intrinsics freed; a camera that moves beyond ``MAX_FOCAL_CHANGE`` /
-    ``MAX_LAMBDA_CHANGE`` from where mapping held it is held there instead
-    (and the refinement redone). ``options`` are the mapping's own. Returns the
-    refined reconstruction (a new one) and ``{camera_id: reason}`` of the
-    cameras held."""
-    trial = _refined(reconstruction, cache, options, (), max_refinements)
+    f and k freed, and the principal points of ``free_principal_points``
+    (camera ids) too; a camera that moves beyond ``MAX_FOCAL_CHANGE``,
+    ``MAX_LAMBDA_CHANGE`` or ``MAX_PRINCIPAL_POINT_CHANGE`` from where mapping
+    held it is held there instead (and the refinement redone). ``options`` are
+    the mapping's own. Returns the refined reconstruction (a new one) and
+    ``{camera_id: reason}`` of the cameras held."""
+    trial = _refined(reconstruction, cache, options, (), set(free_principal_points), max_refinements)
     held = {cid: why for cid, cam in trial.cameras.items() if (why := _moved(reconstruction.camera(cid), cam))}
     if not held:
         return trial, held
     for cid, why in held.items():
         log.warning("camera %d: bundle adjustment moved it too far (%s); keeping the calibrated camera", cid, why)
-    return _refined(reconstruction, cache, options, held, max_refinements), held
+    return _refined(reconstruction, cache, options, held, set(free_principal_points) - set(held),
+                    max_refinements), held
 
 
-def _refined(reconstruction, cache, options, constant_cameras, max_refinements: int):
+def _refined(reconstruction, cache, options, constant_cameras, free_principal_points: set,
+             max_refinements: int):
     rec = copy.deepcopy(reconstruction)
-    ba = options.get_global_bundle_adjustment()
-    ba.refine_focal_length = ba.refine_extra_params = True
-    ba.refine_principal_point = options.ba_refine_principal_point
-    mapper = pycolmap.IncrementalMapper(cache)
-    mapper.begin_reconstruction(rec)
     if constant_cameras:
-        # COLMAP's global refinement has no per-camera switch: adjust once with
-        # those cameras constant, then retriangulate and filter around it.
-        refine_globally(rec, options.ba_refine_principal_point, options.num_threads, constant_cameras)
+        # COLMAP's global refinement has no per-camera switch: adjust with those
+        # cameras constant, retriangulate and filter around them, adjust again.
+        mapper = pycolmap.IncrementalMapper(cache)
+        mapper.begin_reconstruction(rec)
+        refine_globally(rec, bool(free_principal_points), options.num_threads, constant_cameras)
         mapper.complete_and_merge_tracks(options.get_triangulation())
         mapper.filter_points(options.get_mapper())
-        refine_globally(rec, options.ba_refine_principal_point, options.num_threads, constant_cameras)
+        refine_globally(rec, bool(free_principal_points), options.num_threads, constant_cameras)
+        mapper.end_reconstruction(False)
+    elif free_principal_points:
+        # Principal points are refined for every camera or none: refine them all,
+        # put back the ones that were known (image circle), and settle again.
+        known = {cid: (cam.principal_point_x, cam.principal_point_y) for cid, cam in rec.cameras.items()
+                 if cid not in free_principal_points}
+        _iterate(rec, cache, options, True, max_refinements)
+        if known:
+            for cid, (cx, cy) in known.items():
+                rec.camera(cid).principal_point_x, rec.camera(cid).principal_point_y = cx, cy
+            _iterate(rec, cache, options, False, max_refinements)
     else:
-        mapper.iterative_global_refinement(max_refinements, options.ba_global_max_refinement_change,
-                                           options.get_mapper(), ba, options.get_triangulation())
-    mapper.end_reconstruction(False)
+        _iterate(rec, cache, options, False, max_refinements)
     rec.update_point_3d_errors()
     return rec
+
+
+def _iterate(rec, cache, options, refine_principal_point: bool, max_refinements: int) -> None:
+    ba = options.get_global_bundle_adjustment()
+    ba.refine_focal_length = ba.refine_extra_params = True
+    ba.refine_principal_point = refine_principal_point
+    mapper = pycolmap.IncrementalMapper(cache)
+    mapper.begin_reconstruction(rec)
+    mapper.iterative_global_refinement(max_refinements, options.ba_global_max_refinement_change,
+                                       options.get_mapper(), ba, options.get_triangulation())
+    mapper.end_reconstruction(False)
