@@ -64,7 +64,7 @@ def _regions(info: dict) -> dict | None:
 def run_scene(name: str, image_dir: Path, gt_dir: Path, work: Path, threads: int, seed: int = 0) -> dict:
     info = _scene_info(image_dir)
     regions = _regions(info)
-    opts = ci.ReconstructOptions(num_threads=threads, seed=seed, show_progress=False,
+    opts = ci.ReconstructOptions(num_threads=threads, seed=seed, show_progress=False, overwrite=True,
                                  camera_mode="per-folder" if regions else "single")
     rep = ci.compare(image_dir, work / f"{name}_seed{seed}", opts, gt_dir)
     gt = pycolmap.Reconstruction(str(gt_dir))

@@ -18,7 +18,8 @@ beside the best one-parameter division fit of the lens over the same pixels
 they are (``boofcv_theta_fisheye``: its 18 verified group-A images, linked into
 a temporary folder); nothing is copied into the project.
 
-    python scripts/bench_realdata.py [--threads 2] [--sets boofcv babelcalib] [--seed 0] [--json out.json]
+    python scripts/bench_realdata.py [--threads 2] [--sets boofcv babelcalib] [--seed 0]
+        [--refine-principal-point] [--json out.json]
 """
 
 from __future__ import annotations
@@ -76,20 +77,6 @@ def _ground_truth(spec, names, out: Path) -> Path:
     return out
 
 
-def _rays(camera, pixels) -> np.ndarray:
-    """Unit rays of an estimated COLMAP camera; the division models in closed
-    form, valid beyond 90° (COLMAP's own unprojection folds them back)."""
-    if camera.model.name in ("SIMPLE_DIVISION", "DIVISION"):
-        p = camera.params
-        f = (p[0], p[0]) if camera.model.name == "SIMPLE_DIVISION" else (p[0], p[1])
-        c, k = p[-3:-1], p[-1]
-        x, y = (pixels[:, 0] - c[0]) / f[0], (pixels[:, 1] - c[1]) / f[1]
-        rays = np.column_stack([x, y, 1.0 + k * (x * x + y * y)])
-    else:
-        rays = np.asarray(camera.cam_ray_from_img(pixels), dtype=float)
-    return rays / np.linalg.norm(rays, axis=1, keepdims=True)
-
-
 def _angles(a, b) -> np.ndarray:
     return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b)))
 
@@ -105,7 +92,7 @@ def ray_errors(true_cam, est_rays_fn, width, height, max_theta_deg) -> dict:
     return {"ray_angle_error_deg_mean": float(err.mean()), "ray_angle_error_deg_median": float(np.median(err))}
 
 
-def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float) -> dict:
+def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, refine_pp: bool = False) -> dict:
     lens = _lens()
     spec = SETS[key]
     base = REALDATA / spec["dir"]
@@ -123,7 +110,8 @@ def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float) -> 
     fit = lens.load_camera(cal_json, spec["division"], convention="colmap")
     width, height = json.loads(cal_json.read_text())["cameras"][spec["camera"]]["width"], \
         json.loads(cal_json.read_text())["cameras"][spec["camera"]]["height"]
-    opts = pipeline.ReconstructOptions(num_threads=threads, seed=seed, show_progress=False)
+    opts = pipeline.ReconstructOptions(num_threads=threads, seed=seed, show_progress=False, overwrite=True,
+                                       refine_principal_point=refine_pp)
     t0 = time.perf_counter()
     rep = pipeline.compare(image_dir, work / key, opts)
     rows = {"best division fit": ray_errors(true_cam, lambda p: fit.unproject(p)[0], width, height, max_theta)}
@@ -137,7 +125,7 @@ def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float) -> 
             errs = report.pose_errors(rec, pycolmap.Reconstruction(str(gt)))
             row.update({k: errs.get(k) for k in ("rotation_error_deg_median", "centre_error_rel_median")})
             cam = next(iter(rec.cameras.values()))
-            row.update(ray_errors(true_cam, lambda p: _rays(cam, p), width, height, max_theta))
+            row.update(ray_errors(true_cam, lambda p: report.camera_rays(cam, p), width, height, max_theta))
             row["camera"] = f"{cam.model.name} " + ", ".join(f"{v:.4g}" for v in cam.params)
         rows[method] = row
     rows["_runtime_s"] = time.perf_counter() - t0
@@ -168,6 +156,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--sets", nargs="*", choices=sorted(SETS), default=sorted(SETS))
     parser.add_argument("--max-theta", type=float, default=90.0, help="largest true ray angle evaluated (deg)")
+    parser.add_argument("--refine-principal-point", action="store_true",
+                        help="free the principal points without an image circle (radialinit's option)")
     parser.add_argument("--keep", type=Path, help="keep the outputs here")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     args = parser.parse_args()
@@ -176,7 +166,8 @@ def main() -> None:
     if not REALDATA.is_dir():
         sys.exit(f"no real data at {REALDATA}")
     work = args.keep or Path(tempfile.mkdtemp(prefix="bench_realdata_"))
-    results = {k: run_set(k, work, args.threads, args.seed, args.max_theta) for k in args.sets}
+    results = {k: run_set(k, work, args.threads, args.seed, args.max_theta, args.refine_principal_point)
+               for k in args.sets}
     print_table(results)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))

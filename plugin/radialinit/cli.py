@@ -35,15 +35,23 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--camera-mode", choices=["single", "per-folder", "per-image"], default="single",
                    help="one camera for all images (default), one per sub-folder, or one per image")
     p.add_argument("--database", type=Path, metavar="PATH",
-                   help="an existing COLMAP database to start from (its features and matches are reused); "
-                        "it is copied into OUTPUT_DIR and never modified")
+                   help="an existing COLMAP database of the images in IMAGE_DIR to start from: its features "
+                        "and matches are reused (matched first if it has none) and its images regrouped into "
+                        "cameras as --camera-mode says; it is copied into OUTPUT_DIR and never modified")
     p.add_argument("--focal-prior", type=float, metavar="PX",
                    help="known focal length in pixels: estimate E + lambda instead of F + lambda")
     p.add_argument("--threads", type=int, default=-1, metavar="N",
                    help="number of threads (default: all cores)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("--refine-principal-point", action="store_true",
-                   help="also refine the principal point in bundle adjustment")
+                   help="our start: also free, in the final refinement, the principal point of every camera "
+                        "whose image circle did not give it (it stays at the image centre otherwise); "
+                        "the COLMAP baselines: refine it in bundle adjustment")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an earlier run in OUTPUT_DIR (refused otherwise; a folder marked INCOMPLETE "
+                        "by an interrupted run is always replaced)")
+    p.add_argument("--skip-unreadable", action="store_true",
+                   help="skip images that cannot be read, with a warning each, instead of stopping")
     loud = p.add_mutually_exclusive_group()
     loud.add_argument("--verbose", "-v", action="store_true", help="more messages, including COLMAP's own log")
     loud.add_argument("--quiet", "-q", action="store_true", help="warnings and errors only, no progress bars")
@@ -56,6 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Structure-from-motion for fisheye cameras that starts right: a radial-distortion "
                     "two-view estimate (division model) seeds COLMAP's incremental mapping.",
     )
+    parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     rec = sub.add_parser(
@@ -95,6 +104,8 @@ def _options(args, init: str = "radial"):
         seed=args.seed,
         refine_principal_point=args.refine_principal_point,
         show_progress=not args.quiet,
+        overwrite=args.overwrite,
+        skip_unreadable=args.skip_unreadable,
     )
 
 
@@ -109,6 +120,62 @@ def _run_reconstruct(args, token) -> None:
     )
     if s["init"].get("fallback"):
         log.warning("used COLMAP's default initialisation: %s", s["init"]["fallback"])
+    for line in camera_lines(s["cameras"], Path(args.output_dir) / "database.db"):
+        log.info("%s", line)
+
+
+def _param_names(cam: dict) -> list[str]:
+    import pycolmap
+
+    probe = pycolmap.Camera(model=cam["model"], width=cam["width"], height=cam["height"])
+    return [n.strip() for n in probe.params_info.split(",")]
+
+
+def describe_camera(cam: dict) -> str:
+    """One camera of ``summary.json`` for a person: model, focal, principal
+    point, distortion and, for the division models, lambda_n
+    (``k (s / f)²``, ``s = max(w, h) / 2``)."""
+    params = cam["params"]
+    values = dict(params) if isinstance(params, dict) else dict(zip(_param_names(cam), params))
+    parts = []
+    if "f" in values:
+        parts.append(f"f {values['f']:.1f} px")
+    elif "fx" in values and "fy" in values:
+        parts.append(f"fx {values['fx']:.1f} px, fy {values['fy']:.1f} px")
+    if "cx" in values and "cy" in values:
+        parts.append(f"principal point ({values['cx']:.1f}, {values['cy']:.1f})")
+    rest = [n for n in values if n not in ("f", "fx", "fy", "cx", "cy")]
+    parts += [f"{n} {values[n]:.4f}" for n in rest]
+    if cam["model"] in ("SIMPLE_DIVISION", "DIVISION") and "k" in values:
+        f = values.get("f") or (values["fx"] * values["fy"]) ** 0.5
+        s = max(cam["width"], cam["height"]) / 2.0
+        parts.append(f"lambda_n {values['k'] * (s / f) ** 2:.4f}")
+    return f"{cam['model']} {cam['width']}x{cam['height']}: " + ", ".join(parts)
+
+
+def camera_lines(cameras: list, database=None) -> list[str]:
+    """A line per camera (:func:`describe_camera`), each naming its images
+    from ``database`` if given."""
+    images: dict[int, list[str]] = {}
+    if database is not None and Path(database).is_file():
+        from radialinit.database import inspect_database
+
+        try:
+            for name, cid in inspect_database(database).images.values():
+                images.setdefault(cid, []).append(name)
+        except Exception:  # the names are a courtesy; the camera line is the result
+            images = {}
+    lines = []
+    for cam in cameras:
+        names = sorted(images.get(cam["camera_id"], []))
+        if len(names) == 1:
+            who = f" ({names[0]})"
+        elif names:
+            who = f" ({len(names)} images: {names[0]} … {names[-1]})"
+        else:
+            who = ""
+        lines.append(f"camera {cam['camera_id']}{who}: {describe_camera(cam)}")
+    return lines
 
 
 def _run_compare(args, token) -> None:
@@ -212,7 +279,22 @@ def main(argv=None) -> int:
 
 
 def _one_line(e: BaseException) -> str:
+    if isinstance(e, OSError) and e.strerror:
+        where = f"{e.filename}" + (f" -> {e.filename2}" if e.filename2 else "") if e.filename else ""
+        return f"{where}: {e.strerror}" if where else e.strerror
     return " ".join(str(e).split()) or type(e).__name__
+
+
+def _version() -> str:
+    from radialinit import __version__
+
+    try:
+        from importlib.metadata import version
+
+        colmap = version("pycolmap")
+    except Exception:
+        colmap = "unknown"
+    return f"radialinit {__version__} (pycolmap {colmap})"
 
 
 if __name__ == "__main__":

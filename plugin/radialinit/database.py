@@ -18,7 +18,11 @@ from __future__ import annotations
 
 import logging
 import shutil
+import sqlite3
+from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
+from urllib.parse import quote
 
 import cv2
 import numpy as np
@@ -40,51 +44,129 @@ IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".tif", ".tiff", ".bmp", ".pgm", ".pp
 
 def open_database(database):
     """``pycolmap.Database.open`` for a database that must exist (pycolmap
-    would silently create an empty one)."""
+    would silently create an empty one).
+
+    Parameters
+    ----------
+    database : str or Path
+        An existing COLMAP database.
+
+    Returns
+    -------
+    pycolmap.Database
+        Open; use it as a context manager to close it.
+
+    Raises
+    ------
+    ValueError
+        If ``database`` is not a file.
+    """
     if not Path(database).is_file():
         raise ValueError(f"database {database} does not exist")
     return pycolmap.Database.open(database)
 
 
 def quiet_colmap(verbose: bool = False) -> None:
-    """COLMAP's glog output: errors only unless ``verbose``."""
+    """COLMAP's glog output: errors only unless ``verbose``.
+
+    Parameters
+    ----------
+    verbose : bool, optional
+        Show COLMAP's whole log (INFO and up).
+    """
     pycolmap.logging.minloglevel = 0 if verbose else 2
     pycolmap.logging.stderrthreshold = 0 if verbose else 2
 
 
 def list_images(image_dir) -> list[str]:
-    """Image paths relative to ``image_dir`` (recursively, sorted, '/' separated)."""
+    """The images of a folder, as COLMAP names them.
+
+    Parameters
+    ----------
+    image_dir : str or Path
+        The image folder; searched recursively. Files whose suffix is one of
+        ``IMAGE_SUFFIXES`` (any case) count, hidden files do not.
+
+    Returns
+    -------
+    list of str
+        Paths relative to ``image_dir``, '/' separated, sorted.
+
+    Raises
+    ------
+    ReconstructionError
+        If the folder does not exist, is not a folder, or holds no image.
+    """
     root = Path(image_dir)
     if not root.exists():
         raise ReconstructionError(f"image folder {root} does not exist")
     if not root.is_dir():
         raise ReconstructionError(f"{root} is not a folder")
-    names = sorted(
-        p.relative_to(root).as_posix()
-        for p in root.rglob("*")
-        if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES and not p.name.startswith(".")
-    )
+    try:
+        names = sorted(
+            p.relative_to(root).as_posix()
+            for p in root.rglob("*")
+            if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES and not p.name.startswith(".")
+        )
+    except OSError as e:
+        raise ReconstructionError(f"cannot list the image folder {root}: {e.strerror or e}") from None
     if not names:
         raise ReconstructionError(f"no images ({', '.join(IMAGE_SUFFIXES)}) in {root}")
     return names
 
 
-def check_images(image_dir, names, camera_mode: str) -> dict[str, tuple[int, int]]:
-    """``{name: (width, height)}``; refuses unreadable images, fewer than two
-    images, and different sizes sharing one camera."""
+def _camera_key(name: str, camera_mode: str) -> str:
+    """The camera an image belongs to under ``camera_mode``: '' (one for
+    all), its folder, or its own name."""
+    return {"single": "", "per-folder": Path(name).parent.as_posix(), "per-image": name}[camera_mode]
+
+
+def check_images(image_dir, names, camera_mode: str, skip_unreadable: bool = False) -> dict[str, tuple[int, int]]:
+    """Read every image once: its size, and whether it can be used at all.
+
+    Parameters
+    ----------
+    image_dir : str or Path
+        The image folder.
+    names : list of str
+        Image paths relative to ``image_dir`` (as from :func:`list_images`).
+    camera_mode : {"single", "per-folder", "per-image"}
+        How images share cameras; images sharing one camera must have one size.
+    skip_unreadable : bool, optional
+        Warn about each image that cannot be read and go on without it (as
+        COLMAP's feature extractor does) instead of refusing the run.
+
+    Returns
+    -------
+    dict
+        ``{name: (width, height)}`` of the readable images, in the order of
+        ``names``.
+
+    Raises
+    ------
+    ReconstructionError
+        An unreadable image (unless ``skip_unreadable``), fewer than two
+        readable images, or different sizes that would share one camera.
+    """
     root = Path(image_dir)
     sizes = {}
+    skipped = []
     for name in names:
         img = cv2.imread(str(root / name), cv2.IMREAD_GRAYSCALE)
         if img is None or img.size == 0:
-            raise ReconstructionError(f"cannot read image {root / name} (unreadable or corrupt)")
+            if not skip_unreadable:
+                raise ReconstructionError(f"cannot read image {root / name} (unreadable or corrupt); "
+                                          "remove it, or rerun with --skip-unreadable to skip such images")
+            log.warning("skipping unreadable image %s", name)
+            skipped.append(name)
+            continue
         sizes[name] = (int(img.shape[1]), int(img.shape[0]))
     if len(sizes) < 2:
-        raise ReconstructionError(f"need at least two images, found {len(sizes)} in {root}")
+        also = f" ({len(skipped)} unreadable skipped)" if skipped else ""
+        raise ReconstructionError(f"need at least two images, found {len(sizes)} readable in {root}{also}")
     groups: dict[str, set] = {}
     for name, size in sizes.items():
-        key = {"single": "", "per-folder": str(Path(name).parent), "per-image": name}[camera_mode]
-        groups.setdefault(key, set()).add(size)
+        groups.setdefault(_camera_key(name, camera_mode), set()).add(size)
     for key, group in groups.items():
         if len(group) > 1:
             where = f"folder {key!r}" if camera_mode == "per-folder" else "the image set"
@@ -97,8 +179,19 @@ def check_images(image_dir, names, camera_mode: str) -> dict[str, tuple[int, int
 
 
 def two_view_geometry_options(seed: int, compute_relative_pose: bool = False) -> pycolmap.TwoViewGeometryOptions:
-    """COLMAP's verification defaults with a seeded RANSAC (and, if asked, each
-    pair's relative pose and median triangulation angle)."""
+    """COLMAP's verification defaults with a seeded RANSAC.
+
+    Parameters
+    ----------
+    seed : int
+        RANSAC seed.
+    compute_relative_pose : bool, optional
+        Also store each pair's relative pose and median triangulation angle.
+
+    Returns
+    -------
+    pycolmap.TwoViewGeometryOptions
+    """
     opts = pycolmap.TwoViewGeometryOptions()
     opts.ransac.random_seed = seed
     opts.compute_relative_pose = compute_relative_pose
@@ -117,7 +210,28 @@ def extract_and_match(
 ) -> None:
     """SIFT features of ``image_names`` and exhaustive matching (with COLMAP's
     geometric verification) into ``database``; cameras start at k = 0 and
-    f = 1.2·max(w, h) without a focal prior."""
+    f = 1.2·max(w, h) without a focal prior. Images are imported first so
+    that their ids follow the order of ``image_names``.
+
+    Parameters
+    ----------
+    database : str or Path
+        The database to write (created if missing).
+    image_dir : str or Path
+        The image folder.
+    image_names : list of str
+        Images relative to ``image_dir``.
+    camera_mode : {"single", "per-folder", "per-image"}, optional
+        One camera for all images, one per sub-folder, or one per image.
+    camera_model : str, optional
+        COLMAP camera model of the new cameras.
+    num_threads : int, optional
+        Threads of extraction and matching (-1: all cores).
+    seed : int, optional
+        Seed of the verification RANSAC.
+    cancellation_token : pycolmap.CancellationToken, optional
+        Stops the COLMAP calls when cancelled.
+    """
     if camera_mode not in CAMERA_MODES:
         raise ValueError(f"camera_mode must be one of {', '.join(CAMERA_MODES)}, got {camera_mode!r}")
     if not Path(image_dir).is_dir():
@@ -150,9 +264,58 @@ def extract_and_match(
     )
 
 
+def _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token) -> None:
+    # The extraction of extract_and_match (keep the two in step).
+    pycolmap.extract_features(
+        database,
+        image_dir,
+        image_names=list(image_names),
+        camera_mode=CAMERA_MODES[camera_mode],
+        reader_options=reader,
+        extraction_options=pycolmap.FeatureExtractionOptions(num_threads=num_threads),
+        device=pycolmap.Device.cpu,
+        cancellation_token=cancellation_token,
+    )
+
+
+def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_token=None) -> None:
+    """Exhaustive matching of every image pair of ``database`` with COLMAP's
+    geometric verification: the matching of :func:`extract_and_match` (keep
+    the two in step). Pairs that already have matches are skipped by COLMAP.
+
+    Parameters
+    ----------
+    database : str or Path
+        A database with features.
+    num_threads : int, optional
+        Matching threads (-1: all cores).
+    seed : int, optional
+        Seed of the verification RANSAC.
+    cancellation_token : pycolmap.CancellationToken, optional
+        Stops matching when cancelled.
+    """
+    pycolmap.match_exhaustive(
+        database,
+        matching_options=pycolmap.FeatureMatchingOptions(num_threads=num_threads),
+        verification_options=two_view_geometry_options(seed),
+        device=pycolmap.Device.cpu,
+        cancellation_token=cancellation_token,
+    )
+
+
 def set_camera_model(database, model: str) -> None:
-    """Rewrite every camera as ``model`` (same parameter layout ``f, cx, cy, k``),
-    k = 0, default focal, no prior: COLMAP's starting point for a baseline."""
+    """Rewrite every camera as ``model`` with k = 0, f = 1.2·max(w, h), the
+    principal point at the image centre and no focal prior: COLMAP's starting
+    point for a baseline. Camera ids are kept.
+
+    Parameters
+    ----------
+    database : str or Path
+        An existing database; changed in place.
+    model : str
+        A COLMAP model with the parameter layout ``f, cx, cy, k``
+        (``SIMPLE_DIVISION``, ``SIMPLE_RADIAL``).
+    """
     with open_database(database) as db:
         for cam in db.read_all_cameras():
             fresh = pycolmap.Camera(
@@ -168,8 +331,28 @@ def set_camera_model(database, model: str) -> None:
 def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_token=None,
                    compute_relative_pose: bool = False) -> int:
     """Clear every two-view geometry and verify all matched pairs again with
-    the database cameras; returns the number of verified pairs.
-    (COLMAP skips pairs that already have inliers, hence the clearing.)"""
+    the database cameras (COLMAP skips pairs that already have inliers, hence
+    the clearing). COLMAP uses a camera's distortion in the verification only
+    if the camera has a focal prior.
+
+    Parameters
+    ----------
+    database : str or Path
+        An existing database with matches; changed in place.
+    num_threads : int, optional
+        Verification threads (-1: all cores).
+    seed : int, optional
+        RANSAC seed.
+    cancellation_token : pycolmap.CancellationToken, optional
+        Stops the verification when cancelled.
+    compute_relative_pose : bool, optional
+        Also store each pair's relative pose and median triangulation angle.
+
+    Returns
+    -------
+    int
+        The number of verified pairs.
+    """
     with open_database(database) as db:
         db.clear_two_view_geometries()
     pycolmap.geometric_verification(
@@ -183,8 +366,23 @@ def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_
 
 
 def pair_matches(database, image_id1: int, image_id2: int, verified: bool = False):
-    """Pixel correspondences ``(x1, x2)`` of a pair: all putative matches, or
-    COLMAP's verified inliers."""
+    """Pixel correspondences of an image pair.
+
+    Parameters
+    ----------
+    database : str or Path
+        An existing database.
+    image_id1, image_id2 : int
+        Database image ids.
+    verified : bool, optional
+        COLMAP's verified inliers instead of all putative matches.
+
+    Returns
+    -------
+    x1, x2 : ndarray, shape (N, 2)
+        Keypoint positions in pixels (COLMAP convention: the centre of the
+        first pixel is (0.5, 0.5)), row i of ``x1`` matching row i of ``x2``.
+    """
     with open_database(database) as db:
         if verified:
             m = db.read_two_view_geometry(image_id1, image_id2).inlier_matches
@@ -197,39 +395,461 @@ def pair_matches(database, image_id1: int, image_id2: int, verified: bool = Fals
 
 
 def write_cameras(database, cameras, prior_focal: bool = True) -> None:
-    """Update the database cameras (matched by ``camera_id``), flagged as
-    having a focal prior so that COLMAP's verification uses the distortion."""
+    """Update the database cameras, flagged as having a focal prior so that
+    COLMAP's verification uses their distortion.
+
+    Parameters
+    ----------
+    database : str or Path
+        An existing database; changed in place.
+    cameras : iterable of pycolmap.Camera
+        Matched to the database cameras by ``camera_id``; their
+        ``has_prior_focal_length`` is set to ``prior_focal``.
+    prior_focal : bool, optional
+        The flag written.
+    """
     with open_database(database) as db:
         for cam in cameras:
             cam.has_prior_focal_length = prior_focal
             db.update_camera(cam)
 
 
-def prepare_database(database, image_dir, image_names, camera_mode: str = "single", num_threads: int = -1,
-                     seed: int = 0, source_database=None, cancellation_token=None) -> None:
-    """A database for this run: a copy of ``source_database`` (never changed)
-    if given, else fresh features and matches. A copied database keeps its
-    features and matches when it has them."""
+# ------------------------------------------------------- a given database
+
+REQUIRED_TABLES = ("cameras", "images", "keypoints", "descriptors", "matches", "two_view_geometries")
+_CAMERA_SENSOR = int(pycolmap.SensorType.CAMERA.value)
+_SHOWN = 3  # names shown in a mismatch message
+
+
+@dataclass
+class DatabaseContents:
+    """What :func:`inspect_database` read from a COLMAP database (read-only).
+
+    Attributes
+    ----------
+    path : Path
+        The database file.
+    images : dict
+        ``{image_id: (name, camera_id)}``.
+    cameras : dict
+        ``{camera_id: (model_name, width, height)}``.
+    images_with_features : set of int
+        Ids of the images with keypoints.
+    num_matched_pairs : int
+        Image pairs with (putative) matches.
+    has_rigs : bool
+        Whether the database defines multi-camera rigs or frames of several
+        images (which :func:`apply_camera_mode` cannot regroup).
+    """
+
+    path: Path
+    images: dict
+    cameras: dict
+    images_with_features: set
+    num_matched_pairs: int
+    has_rigs: bool
+
+    @property
+    def names(self) -> list[str]:
+        return [name for name, _ in self.images.values()]
+
+    def describe_cameras(self) -> str:
+        """E.g. ``"3 SIMPLE_RADIAL cameras"``."""
+        models = Counter(model for model, _, _ in self.cameras.values())
+        return ", ".join(f"{n} {m} camera{'s' if n > 1 else ''}" for m, n in sorted(models.items()))
+
+
+def _sqlite_readonly(path: Path) -> sqlite3.Connection:
+    """A read-only connection that leaves no trace: COLMAP databases use WAL
+    journaling, and a read-only reader of a WAL database leaves a ``-shm``
+    file behind, unless the file is opened as immutable (safe when no
+    ``-wal`` file says that another process is writing it)."""
+    path = path.resolve()
+    wal = path.with_name(path.name + "-wal")
+    flags = "mode=ro" if wal.exists() else "mode=ro&immutable=1"
+    return sqlite3.connect(f"file:{quote(str(path))}?{flags}", uri=True)
+
+
+def inspect_database(path) -> DatabaseContents:
+    """Read a COLMAP database without changing it (SQLite, read-only).
+
+    Parameters
+    ----------
+    path : str or Path
+        The database file.
+
+    Returns
+    -------
+    DatabaseContents
+
+    Raises
+    ------
+    ReconstructionError
+        If the file does not exist, is not an SQLite file, is an SQLite file
+        without COLMAP's tables, or holds no images.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ReconstructionError(f"database {path} does not exist")
+    if not path.is_file():
+        raise ReconstructionError(f"database {path} is not a file")
+    if path.stat().st_size == 0:
+        raise ReconstructionError(f"database {path} is an empty file, not a COLMAP database")
+    try:
+        con = _sqlite_readonly(path)
+    except sqlite3.Error as e:
+        raise ReconstructionError(f"cannot open database {path}: {e}") from None
+    try:
+        tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        missing = [t for t in REQUIRED_TABLES if t not in tables]
+        if missing:
+            raise ReconstructionError(f"{path} is an SQLite file but not a COLMAP database "
+                                      f"(no table {', '.join(missing)})")
+        images = {int(i): (str(n), int(c)) for i, n, c in
+                  con.execute("SELECT image_id, name, camera_id FROM images ORDER BY image_id")}
+        cameras = {}
+        for cid, model, w, h in con.execute("SELECT camera_id, model, width, height FROM cameras"):
+            try:
+                name = pycolmap.CameraModelId(int(model)).name
+            except ValueError:
+                name = f"model {model}"
+            cameras[int(cid)] = (name, int(w), int(h))
+        with_features = {int(r[0]) for r in con.execute("SELECT image_id FROM keypoints WHERE rows > 0")}
+        num_matched = int(con.execute("SELECT count(*) FROM matches WHERE rows > 0").fetchone()[0])
+        has_rigs = False
+        if "rig_sensors" in tables:
+            has_rigs = con.execute("SELECT count(*) FROM rig_sensors").fetchone()[0] > 0
+        if "frame_data" in tables and not has_rigs:
+            has_rigs = con.execute("SELECT 1 FROM frame_data GROUP BY frame_id HAVING count(*) > 1 LIMIT 1"
+                                   ).fetchone() is not None
+    except sqlite3.DatabaseError as e:
+        msg = str(e)
+        if "not a database" in msg or "malformed" in msg or "encrypted" in msg:
+            raise ReconstructionError(f"{path} is not a COLMAP database (not an SQLite file)") from None
+        raise ReconstructionError(f"cannot read database {path}: {msg}") from None
+    finally:
+        con.close()
+    if not images:
+        raise ReconstructionError(f"database {path} holds no images; leave out --database to extract features")
+    return DatabaseContents(path, images, cameras, with_features, num_matched, has_rigs)
+
+
+def some_names(names) -> str:
+    """The first few of ``names`` (sorted), for a message.
+
+    Parameters
+    ----------
+    names : iterable of str
+
+    Returns
+    -------
+    str
+        E.g. ``"a.jpg, b.jpg, c.jpg, … (12 in all)"``.
+    """
+    names = sorted(names)
+    shown = ", ".join(names[:_SHOWN])
+    return shown + (f", … ({len(names)} in all)" if len(names) > _SHOWN else "")
+
+
+def check_database(source_database, image_dir, image_names, image_sizes=None, camera_mode: str | None = None,
+                   all_images: bool = True) -> DatabaseContents:
+    """Check that a given database belongs to the images (read-only).
+
+    Parameters
+    ----------
+    source_database : str or Path
+        The COLMAP database to check.
+    image_dir : str or Path
+        The image folder (for messages).
+    image_names : list of str
+        The folder's images, relative to ``image_dir``.
+    image_sizes : dict, optional
+        ``{name: (width, height)}`` of the image files (from
+        :func:`check_images`): each database image's camera must have the
+        size of its file.
+    camera_mode : {"single", "per-folder", "per-image"}, optional
+        If given, the grouping of images into cameras that
+        :func:`apply_camera_mode` will make; refused when it cannot be made.
+    all_images : bool, optional
+        True: the database's images must be exactly ``image_names``;
+        False: every database image must be one of ``image_names`` (the
+        folder may hold more).
+
+    Returns
+    -------
+    DatabaseContents
+
+    Raises
+    ------
+    ReconstructionError
+        A file that is not a COLMAP database, image names that do not match
+        the folder's, a camera whose size differs from its image's, or a
+        camera grouping that cannot be made.
+    """
+    contents = inspect_database(source_database)
+    src, root = contents.path, Path(image_dir)
+    in_db, in_folder = set(contents.names), set(image_names)
+    extra, absent = in_db - in_folder, (in_folder - in_db) if all_images else set()
+    if extra or absent:
+        parts = []
+        if extra:
+            parts.append(f"{len(extra)} of its {len(in_db)} images are not in the folder ({some_names(extra)})")
+        if absent:
+            parts.append(f"{len(absent)} images of the folder are not in it ({some_names(absent)})")
+        raise ReconstructionError(f"database {src} does not belong to the images in {root}: " + "; ".join(parts))
+    if image_sizes is not None:
+        for name, cid in contents.images.values():
+            if name in image_sizes and cid in contents.cameras:
+                _, w, h = contents.cameras[cid]
+                if (w, h) != tuple(image_sizes[name]):
+                    fw, fh = image_sizes[name]
+                    raise ReconstructionError(f"database {src} describes image {name} as {w}x{h}, "
+                                              f"but the file in {root} is {fw}x{fh}")
+    if camera_mode is not None:
+        _regrouping(contents, camera_mode)
+    return contents
+
+
+def _regrouping(contents: DatabaseContents, camera_mode: str) -> list[list[int]] | None:
+    """The image ids of each camera under ``camera_mode`` (cameras ordered by
+    their first image), or None if the database already groups them so."""
+    if camera_mode not in CAMERA_MODES:
+        raise ValueError(f"camera_mode must be one of {', '.join(CAMERA_MODES)}, got {camera_mode!r}")
+    groups: dict[str, list[int]] = {}
+    current: dict[int, list[int]] = {}
+    for image_id, (name, cid) in contents.images.items():
+        groups.setdefault(_camera_key(name, camera_mode), []).append(image_id)
+        current.setdefault(cid, []).append(image_id)
+    if {frozenset(g) for g in groups.values()} == {frozenset(g) for g in current.values()}:
+        return None
+    src = contents.path
+    if contents.has_rigs:
+        raise ReconstructionError(f"database {src} defines camera rigs; --camera-mode {camera_mode} cannot "
+                                  f"regroup its images into cameras (it has {len(contents.cameras)} cameras)")
+    for key, ids in groups.items():
+        sizes = {contents.cameras[contents.images[i][1]][1:] for i in ids if contents.images[i][1] in contents.cameras}
+        if len(sizes) > 1:
+            where = f"folder {key!r}" if camera_mode == "per-folder" else "the database"
+            shown = ", ".join(f"{w}x{h}" for w, h in sorted(sizes))
+            raise ReconstructionError(f"--camera-mode {camera_mode}: images of different sizes ({shown}) in {where} "
+                                      f"{src} cannot share one camera; use --camera-mode per-folder or per-image")
+    return list(groups.values())
+
+
+def apply_camera_mode(database, camera_mode: str) -> str | None:
+    """Regroup a database's images into cameras as ``camera_mode`` says: one
+    camera for all images, one per folder, or one per image.
+
+    The cameras, the trivial rigs (one per camera) and the frames (one per
+    image) are rewritten, the images' and pose priors' camera ids updated.
+    New cameras are ``SIMPLE_DIVISION`` with k = 0, f = 1.2·max(w, h) and no
+    focal prior; features and matches are kept.
+
+    Parameters
+    ----------
+    database : str or Path
+        The database to change (a copy: this rewrites its cameras).
+    camera_mode : {"single", "per-folder", "per-image"}
+
+    Returns
+    -------
+    str or None
+        What was done (for the log), or None when the database already
+        groups its images so.
+
+    Raises
+    ------
+    ReconstructionError
+        If the database defines multi-camera rigs, or images of different
+        sizes would share a camera.
+    """
     database = Path(database)
-    if source_database is not None:
-        src = Path(source_database)
-        if not src.is_file():
-            raise ReconstructionError(f"database {src} does not exist")
-        shutil.copyfile(src, database)
-        with open_database(database) as db:
-            has_features = db.num_images() > 0 and db.num_keypoints() > 0
-            has_matches = db.num_matches() > 0
-        if has_features and has_matches:
-            log.info("reusing the features and matches of %s", src)
-            set_camera_model(database, "SIMPLE_DIVISION")
-            reverify_pairs(database, num_threads, seed, cancellation_token)
-            return
-        database.unlink()
-    log.info("extracting and matching features of %d images ...", len(image_names))
-    extract_and_match(database, image_dir, image_names, camera_mode, "SIMPLE_DIVISION", num_threads, seed,
-                      cancellation_token)
+    contents = inspect_database(database)
+    groups = _regrouping(contents, camera_mode)
+    if groups is None:
+        return None
+    pycolmap.Database.open(database).close()  # brings an older schema up to date (rigs, frames)
+    model = int(pycolmap.CameraModelId.SIMPLE_DIVISION.value)
+    con = sqlite3.connect(str(database))
+    try:
+        con.execute("PRAGMA foreign_keys = OFF")
+        with con:
+            frame_of = {int(d): int(f) for f, d in con.execute(
+                "SELECT frame_id, data_id FROM frame_data WHERE sensor_type = ?", (_CAMERA_SENSOR,))}
+            next_frame = max(frame_of.values(), default=0) + 1
+            for table in ("frame_data", "frames", "rig_sensors", "rigs", "cameras"):
+                con.execute(f"DELETE FROM {table}")
+            for cid, ids in enumerate(groups, start=1):
+                _, w, h = contents.cameras[contents.images[ids[0]][1]]
+                params = np.array([1.2 * max(w, h), w / 2.0, h / 2.0, 0.0], dtype="<f8").tobytes()
+                con.execute("INSERT INTO cameras (camera_id, model, width, height, params, prior_focal_length) "
+                            "VALUES (?, ?, ?, ?, ?, 0)", (cid, model, w, h, params))
+                con.execute("INSERT INTO rigs (rig_id, ref_sensor_id, ref_sensor_type) VALUES (?, ?, ?)",
+                            (cid, cid, _CAMERA_SENSOR))
+                for image_id in ids:
+                    frame_id = frame_of.get(image_id)
+                    if frame_id is None:
+                        frame_id, next_frame = next_frame, next_frame + 1
+                    con.execute("UPDATE images SET camera_id = ? WHERE image_id = ?", (cid, image_id))
+                    con.execute("INSERT INTO frames (frame_id, rig_id) VALUES (?, ?)", (frame_id, cid))
+                    con.execute("INSERT INTO frame_data (frame_id, data_id, sensor_id, sensor_type) "
+                                "VALUES (?, ?, ?, ?)", (frame_id, image_id, cid, _CAMERA_SENSOR))
+                    con.execute("UPDATE pose_priors SET corr_sensor_id = ? WHERE corr_data_id = ? "
+                                "AND corr_sensor_type = ?", (cid, image_id, _CAMERA_SENSOR))
+    finally:
+        con.close()
+    n_old, n_new = len(contents.cameras), len(groups)
+    return (f"--camera-mode {camera_mode}: regrouped the {len(contents.images)} images of the copied database "
+            f"from {n_old} camera{'s' if n_old > 1 else ''} into {n_new} camera{'s' if n_new > 1 else ''}")
+
+
+def reuse_database(database, image_dir, camera_mode: str | None = "single", num_threads: int = -1, seed: int = 0,
+                   cancellation_token=None) -> None:
+    """Make a copied database ready for a run, keeping its features and
+    matches: regroup its cameras (if ``camera_mode``), extract the features
+    of images that have none, match if it has no matches (exhaustive, as
+    :func:`extract_and_match`), reset every camera to ``SIMPLE_DIVISION`` at
+    k = 0 and verify every pair again with those cameras. What is replaced
+    is logged.
+
+    Parameters
+    ----------
+    database : str or Path
+        The copy to change.
+    image_dir : str or Path
+        The image folder (for features still missing).
+    camera_mode : {"single", "per-folder", "per-image"} or None, optional
+        Regroup the images into cameras so (:func:`apply_camera_mode`); None
+        keeps the database's cameras.
+    num_threads : int, optional
+        Threads of COLMAP's steps (-1: all cores).
+    seed : int, optional
+        Seed of the verification RANSAC.
+    cancellation_token : pycolmap.CancellationToken, optional
+
+    Raises
+    ------
+    ReconstructionError
+        When the cameras cannot be regrouped, or no pair is verified.
+    """
+    database = Path(database)
+    if camera_mode is not None:
+        done = apply_camera_mode(database, camera_mode)
+        if done:
+            log.info("%s", done)
+        else:
+            log.info("the database's cameras already follow --camera-mode %s", camera_mode)
+    contents = inspect_database(database)
+    log.info("reusing the features and matches of the database (%d images, %d matched pairs, %s)",
+             len(contents.images), contents.num_matched_pairs, contents.describe_cameras())
+    log.info("its cameras are replaced by SIMPLE_DIVISION cameras from k = 0, f = 1.2 max(w, h), no focal prior")
+    set_camera_model(database, "SIMPLE_DIVISION")
+    without_ids = [i for i in contents.images if i not in contents.images_with_features]
+    without = [contents.images[i][0] for i in without_ids]
+    if without:
+        log.info("extracting the features of %d database images that have none (%s)", len(without), some_names(without))
+        with open_database(database) as db:  # matches without keypoints mean nothing
+            for i in without_ids:
+                for j in contents.images:
+                    if j != i and db.exists_matches(i, j):
+                        db.delete_matches(i, j)
+                    if j != i and db.exists_two_view_geometry(i, j):
+                        db.delete_two_view_geometry(i, j)
+        reader = pycolmap.ImageReaderOptions(camera_model="SIMPLE_DIVISION")
+        _extract(database, image_dir, without, camera_mode or "single", reader, num_threads, cancellation_token)
+    if contents.num_matched_pairs == 0 or without:
+        what = "has no matches" if contents.num_matched_pairs == 0 else "lacks the matches of those images"
+        log.info("the database %s: matching its images (exhaustive) ...", what)
+        match_features(database, num_threads, seed, cancellation_token)
+    if contents.num_matched_pairs > 0:
+        log.info("re-verifying its %d matched pairs with those cameras (its two-view geometries are replaced)",
+                 contents.num_matched_pairs)
+        reverify_pairs(database, num_threads, seed, cancellation_token)
+    _check_verified(database)
+
+
+def _check_verified(database) -> None:
     with open_database(database) as db:
         if db.num_images() < 2:
             raise ReconstructionError("COLMAP could not read at least two of the images")
         if db.num_verified_image_pairs() == 0:
             raise ReconstructionError("no image pair has enough verified matches to reconstruct")
+
+
+def usable_images(image_dir, camera_mode: str = "single", skip_unreadable: bool = False, source_database=None):
+    """The images of a run, checked before anything is written.
+
+    Parameters
+    ----------
+    image_dir : str or Path
+        The image folder.
+    camera_mode : {"single", "per-folder", "per-image"}, optional
+    skip_unreadable : bool, optional
+        Skip unreadable images with a warning (:func:`check_images`).
+    source_database : str or Path, optional
+        A database to reuse, checked against the images
+        (:func:`check_database`).
+
+    Returns
+    -------
+    sizes : dict
+        ``{name: (width, height)}`` of the usable images.
+    skipped : list of str
+        The unreadable images skipped.
+    """
+    names = list_images(image_dir)
+    sizes = check_images(image_dir, names, camera_mode, skip_unreadable)
+    if source_database is not None:
+        check_database(source_database, image_dir, list(sizes), sizes, camera_mode)
+    return sizes, [n for n in names if n not in sizes]
+
+
+def prepare_database(database, image_dir, image_names, camera_mode: str = "single", num_threads: int = -1,
+                     seed: int = 0, source_database=None, cancellation_token=None, image_sizes=None) -> None:
+    """The database of a run: a checked copy of ``source_database`` (never
+    changed) if given, else fresh features and matches.
+
+    A copied database must hold exactly the images ``image_names``
+    (:func:`check_database`); its images are regrouped into cameras as
+    ``camera_mode`` says and its features and matches are reused, completed
+    where missing (:func:`reuse_database`).
+
+    Parameters
+    ----------
+    database : str or Path
+        The database to write (the run's own).
+    image_dir : str or Path
+        The image folder.
+    image_names : list of str
+        The images, relative to ``image_dir``.
+    camera_mode : {"single", "per-folder", "per-image"}, optional
+        One camera for all images, one per sub-folder, or one per image.
+    num_threads : int, optional
+        Threads of COLMAP's steps (-1: all cores).
+    seed : int, optional
+        Seed of the verification RANSAC.
+    source_database : str or Path, optional
+        A COLMAP database of these images to start from.
+    cancellation_token : pycolmap.CancellationToken, optional
+    image_sizes : dict, optional
+        ``{name: (width, height)}`` of the image files, checked against the
+        cameras of ``source_database``.
+
+    Raises
+    ------
+    ReconstructionError
+        A ``source_database`` that is not a COLMAP database of these images,
+        or no verified image pair.
+    """
+    database = Path(database)
+    if source_database is not None:
+        src = Path(source_database)
+        check_database(src, image_dir, image_names, image_sizes, camera_mode)
+        shutil.copyfile(src, database)
+        log.info("copied the database %s", src)
+        reuse_database(database, image_dir, camera_mode, num_threads, seed, cancellation_token)
+        return
+    log.info("extracting and matching features of %d images ...", len(image_names))
+    extract_and_match(database, image_dir, image_names, camera_mode, "SIMPLE_DIVISION", num_threads, seed,
+                      cancellation_token)
+    _check_verified(database)

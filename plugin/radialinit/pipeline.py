@@ -5,8 +5,8 @@ and COLMAP's two baselines side by side (:func:`compare`).
 ``init="radial"`` (ours): every camera calibrated from many pairs
 (:mod:`radialinit.calibrate`), every pair re-verified with those cameras, the
 initial pair chosen for parallax (:mod:`radialinit.start`), mapping with the
-intrinsics held, then freed in a guarded global bundle adjustment
-(:mod:`radialinit.mapping`). When the calibration is not trustworthy, or the
+intrinsics held, then freed in a guarded global refinement (principal points
+too, if asked, where no image circle gave them: :mod:`radialinit.mapping`). When the calibration is not trustworthy, or the
 start fails, it runs COLMAP's default instead and says so (``init.fallback``).
 
 ``init="colmap"``: COLMAP's default (``SIMPLE_RADIAL``, focal 1.2·max(w, h),
@@ -28,11 +28,11 @@ import pycolmap
 
 from radialinit._validate import check_positive
 from radialinit.calibrate import CalibrationOptions, calibrate_cameras
-from radialinit.database import (CAMERA_MODES, check_images, list_images, prepare_database, reverify_pairs,
-                                 set_camera_model, write_cameras)
+from radialinit.database import (CAMERA_MODES, prepare_database, reverify_pairs, set_camera_model, some_names,
+                                 usable_images, write_cameras)
 from radialinit.errors import ReconstructionError
 from radialinit.mapping import colmap_mapping, continue_mapping, pipeline_options, refine_with_guard
-from radialinit.outputs import MethodResult, staged_output, write_result
+from radialinit.outputs import MethodResult, check_output_dir, staged_output, write_result
 from radialinit.start import choose_initial_pair, seed_reconstruction
 
 log = logging.getLogger(__name__)
@@ -43,10 +43,44 @@ BASELINE_MODELS = {"colmap": "SIMPLE_RADIAL", "colmap-division": "SIMPLE_DIVISIO
 
 @dataclass
 class ReconstructOptions:
-    """Options of :func:`reconstruct`. ``num_threads=-1`` uses every core.
-    ``threshold_px`` is the two-view inlier threshold of the calibration (in
-    distorted pixels); ``min_pair_inliers`` the verified inliers the initial
-    pair needs."""
+    """Options of :func:`reconstruct`, :func:`compare` and
+    :func:`radialinit.incremental_mapping`.
+
+    Attributes
+    ----------
+    init : {"radial", "colmap", "colmap-division"}
+        Our start (default), COLMAP's default (``SIMPLE_RADIAL``, no prior),
+        or COLMAP's start with a ``SIMPLE_DIVISION`` camera from k = 0.
+    camera_mode : {"single", "per-folder", "per-image"}
+        One camera for all images, one per sub-folder, or one per image
+        (applied to a given database's copy too).
+    focal_prior : float or None
+        A known focal length in pixels.
+    num_threads : int
+        Threads (-1: every core).
+    seed : int
+        Seed of every random step.
+    threshold_px : float
+        The two-view inlier threshold of the calibration, in distorted pixels.
+    min_pair_inliers : int
+        The verified inliers the initial pair needs.
+    refine_principal_point : bool
+        Our start: also free, in the final refinement, the principal point of
+        every camera whose image circle did not give it (at the image centre
+        otherwise). The baselines: refine it in their bundle adjustments.
+    show_progress : bool
+        Progress bars.
+    overwrite : bool
+        Replace an earlier run in the output folder (refused otherwise).
+    skip_unreadable : bool
+        Skip images that cannot be read, with a warning each (refused
+        otherwise).
+    modify_input_database : bool
+        :func:`radialinit.incremental_mapping` only: work in the given
+        database itself (its cameras and two-view geometries are rewritten)
+        instead of a copy. :func:`reconstruct` and :func:`compare` never
+        change a given database.
+    """
 
     init: str = "radial"
     camera_mode: str = "single"
@@ -57,8 +91,12 @@ class ReconstructOptions:
     min_pair_inliers: int = 100
     refine_principal_point: bool = False
     show_progress: bool = True
+    overwrite: bool = False
+    skip_unreadable: bool = False
+    modify_input_database: bool = False
 
     def check(self) -> "ReconstructOptions":
+        """Validate every field; returns ``self``. Raises ValueError naming the field."""
         if self.init not in INIT_METHODS:
             raise ValueError(f"init must be one of {', '.join(INIT_METHODS)}, got {self.init!r}")
         if self.camera_mode not in CAMERA_MODES:
@@ -72,6 +110,10 @@ class ReconstructOptions:
         check_positive(self.threshold_px, "threshold_px")
         if not isinstance(self.min_pair_inliers, int) or self.min_pair_inliers < 8:
             raise ValueError(f"min_pair_inliers must be an integer >= 8, got {self.min_pair_inliers!r}")
+        for name in ("refine_principal_point", "show_progress", "overwrite", "skip_unreadable",
+                     "modify_input_database"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         return self
 
 
@@ -162,10 +204,14 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
     if not models:
         return _fallback(database, image_dir, opts, info, "mapping from our initial pair registered nothing"), \
             info, votes
-    po_free = pipeline_options(opts.num_threads, opts.seed, image_dir, cams, refine_intrinsics=True,
-                               refine_principal_point=opts.refine_principal_point)
+    po_free = pipeline_options(opts.num_threads, opts.seed, image_dir, cams, refine_intrinsics=True)
+    # Asked for, the principal points are freed where no image circle gave them: on the real
+    # 180° set it recovers an 8 px offset (ray error 2.0° -> 1.2°); on the rendered scenes, whose
+    # principal point is the image centre, it trades against the lens's misfit (0.09° -> 0.21°).
+    free_pp = [cid for cid, cal in calib.items()
+               if opts.refine_principal_point and cal.principal_point_source != "image circle"]
     with _step("global refinement, intrinsics freed", timings):
-        refined = [refine_with_guard(rec, cache, po_free) for rec in models]
+        refined = [refine_with_guard(rec, cache, po_free, free_pp) for rec in models]
     info["cameras_kept_calibrated"] = {str(c): why for _, kept in refined for c, why in kept.items()}
     info["fallback"] = None
     return [rec for rec, _ in refined], info, votes
@@ -179,53 +225,108 @@ def _fallback(database, image_dir, opts: ReconstructOptions, info: dict, reason:
     return _colmap_baseline(database, image_dir, opts, "colmap", reverify=cameras_written)
 
 
-def _check_paths(image_dir, output_dir) -> None:
+def _check_paths(image_dir, output_dir, opts: ReconstructOptions, database=None, ground_truth=None) -> None:
+    """Everything about the paths that can be checked before OUTPUT_DIR is touched."""
     if Path(output_dir).resolve() == Path(image_dir).resolve():
         raise ReconstructionError("OUTPUT_DIR must not be the image folder")
+    check_output_dir(output_dir, opts.overwrite,
+                     inputs=[("IMAGE_DIR", image_dir), ("--database", database), ("--ground-truth", ground_truth)])
 
 
-def _prepare(db, image_dir, names, opts: ReconstructOptions, database, cancellation_token) -> None:
-    prepare_database(db, image_dir, names, opts.camera_mode, opts.num_threads, opts.seed, database,
-                     cancellation_token)
+def _prepare(db, image_dir, sizes: dict, opts: ReconstructOptions, database, cancellation_token) -> None:
+    prepare_database(db, image_dir, list(sizes), opts.camera_mode, opts.num_threads, opts.seed, database,
+                     cancellation_token, image_sizes=sizes)
 
 
 def reconstruct(image_dir, output_dir, options: ReconstructOptions | None = None, database=None,
                 cancellation_token=None) -> dict:
     """Images → ``output_dir/{database.db, sparse/<i>/, summary.json}``.
-    Returns the summary. The images and a given ``database`` are only read."""
+
+    Every input is checked before ``output_dir`` is touched; the images and
+    a given ``database`` are only read.
+
+    Parameters
+    ----------
+    image_dir : str or Path
+        The image folder (searched recursively).
+    output_dir : str or Path
+        Where to write (created if missing; written atomically). A folder
+        holding another run is refused unless ``options.overwrite``; an
+        ``INCOMPLETE`` one (interrupted) is replaced.
+    options : ReconstructOptions, optional
+    database : str or Path, optional
+        A COLMAP database of exactly these images whose features and matches
+        are reused (copied; matched if it has no matches; its images
+        regrouped into cameras as ``options.camera_mode`` says).
+    cancellation_token : pycolmap.CancellationToken, optional
+        Stops COLMAP's steps when cancelled.
+
+    Returns
+    -------
+    dict
+        The content of ``summary.json``.
+
+    Raises
+    ------
+    ReconstructionError
+        A problem with the inputs or no model (the message says which).
+    ValueError
+        Invalid options.
+    """
     opts = (options or ReconstructOptions()).check()
     t0 = time.perf_counter()
-    _check_paths(image_dir, output_dir)
-    names = list_images(image_dir)
-    check_images(image_dir, names, opts.camera_mode)
-    with staged_output(output_dir) as stage:
+    _check_paths(image_dir, output_dir, opts, database)
+    sizes, skipped = usable_images(image_dir, opts.camera_mode, opts.skip_unreadable, database)
+    with staged_output(output_dir, opts.overwrite) as stage:
         db = stage / "database.db"
-        _prepare(db, image_dir, names, opts, database, cancellation_token)
+        _prepare(db, image_dir, sizes, opts, database, cancellation_token)
         result = map_database(db, image_dir, opts, cancellation_token)
         if not result.models:
             raise ReconstructionError(f"--init {opts.init}: no image pair could initialise a model "
                                       "(too few matches or too little parallax)")
-        summary = write_result(stage, result, len(names), time.perf_counter() - t0)
+        summary = write_result(stage, result, len(sizes), time.perf_counter() - t0, {"skipped_images": skipped})
     return summary
 
 
 def compare(image_dir, output_dir, options: ReconstructOptions | None = None, ground_truth=None, database=None,
             cancellation_token=None) -> dict:
-    """Our initialisation and both COLMAP baselines on the same features:
-    ``output_dir/<method>/{database.db, sparse/, summary.json}``, and
-    ``report.html`` / ``report.json`` (with ground-truth errors if
-    ``ground_truth`` names a COLMAP model). Returns the report."""
+    """Our initialisation and both COLMAP baselines on the same features.
+
+    Writes ``output_dir/<method>/{database.db, sparse/, summary.json}``,
+    ``report.html`` and ``report.json``, replacing an earlier run entirely
+    (with ``options.overwrite``, see :func:`reconstruct`).
+
+    Parameters
+    ----------
+    image_dir, output_dir, options, database, cancellation_token
+        As for :func:`reconstruct` (``options.init`` is ignored).
+    ground_truth : str or Path, optional
+        A COLMAP model folder (cameras/images ``.txt`` or ``.bin``) of these
+        images: the report then gives pose and calibration errors. At least
+        one of its image names must be one of the images.
+
+    Returns
+    -------
+    dict
+        The content of ``report.json``.
+
+    Raises
+    ------
+    ReconstructionError
+        A problem with the inputs (the message says which).
+    ValueError
+        Invalid options.
+    """
     from radialinit.report import write_report
 
     opts = (options or ReconstructOptions()).check()
     t0 = time.perf_counter()
-    _check_paths(image_dir, output_dir)
-    names = list_images(image_dir)
-    check_images(image_dir, names, opts.camera_mode)
-    gt = _read_ground_truth(ground_truth) if ground_truth is not None else None
-    with staged_output(output_dir) as stage:
+    _check_paths(image_dir, output_dir, opts, database, ground_truth)
+    sizes, skipped = usable_images(image_dir, opts.camera_mode, opts.skip_unreadable, database)
+    gt = _read_ground_truth(ground_truth, list(sizes)) if ground_truth is not None else None
+    with staged_output(output_dir, opts.overwrite) as stage:
         shared_db = stage / "database.db"
-        _prepare(shared_db, image_dir, names, opts, database, cancellation_token)
+        _prepare(shared_db, image_dir, sizes, opts, database, cancellation_token)
         features_s = time.perf_counter() - t0
         methods = {}
         for init in INIT_METHODS:
@@ -234,18 +335,33 @@ def compare(image_dir, output_dir, options: ReconstructOptions | None = None, gr
             sub.mkdir()
             shutil.copyfile(shared_db, sub / "database.db")
             result = map_database(sub / "database.db", image_dir, replace(opts, init=init), cancellation_token)
-            summary = write_result(sub, result, len(names), features_s + result.runtime_s)
+            summary = write_result(sub, result, len(sizes), features_s + result.runtime_s,
+                                   {"skipped_images": skipped})
             summary["features_runtime_s"] = features_s
             methods[init] = (result.models, summary, result.lambda_votes)
         report = write_report(stage, image_dir, methods, gt)
     return report
 
 
-def _read_ground_truth(path):
+def _read_ground_truth(path, image_names=None):
+    """The ground-truth model; with ``image_names``, refused when none of its
+    images is one of them (another scene), and a warning for those it lacks."""
     p = Path(path)
     if not p.is_dir() or not any((p / f).exists() for f in ("images.txt", "images.bin")):
         raise ReconstructionError(f"ground truth {p} is not a COLMAP model folder (cameras/images .txt or .bin)")
     try:
-        return pycolmap.Reconstruction(str(p))
+        gt = pycolmap.Reconstruction(str(p))
     except Exception as e:
         raise ReconstructionError(f"cannot read ground truth {p}: {e}") from None
+    if image_names is not None:
+        gt_names = {im.name for im in gt.images.values()}
+        ours = set(image_names)
+        if not gt_names & ours:
+            raise ReconstructionError(
+                f"ground truth {p} is not of these images: none of its {len(gt_names)} image names "
+                f"({some_names(gt_names)}) is one of the {len(ours)} images ({some_names(ours)})")
+        lacking = ours - gt_names
+        if lacking:
+            log.warning("ground truth %s lacks %d of the images (%s): their errors are not measured", p,
+                        len(lacking), some_names(lacking))
+    return gt

@@ -1,11 +1,12 @@
 """Robust two-view estimation with radial distortion (seed paper §6).
 
-:func:`estimate_two_view` takes pixel correspondences (COLMAP convention,
-CONVENTIONS.md), normalizes them, and runs in C++ either LO-RANSAC over a
-solver of the table (``method="ransac"``) or kernel voting for λ followed by a
-fixed-λ LO-RANSAC (``method="kernel_voting"``). Hypotheses are scored by the
-first-order distance in distorted pixels to the epipolar curves (MSAC), and the
-winner is refined on its inliers (Levenberg–Marquardt on the F / E manifold
+:func:`estimate_two_view` takes pixel correspondences (COLMAP's convention:
+the centre of the first pixel is (0.5, 0.5)), normalizes them, and runs in
+C++ either LO-RANSAC over a solver of the table (``method="ransac"``) or
+kernel voting for λ followed by a fixed-λ LO-RANSAC
+(``method="kernel_voting"``). Hypotheses are scored by the first-order
+distance in distorted pixels to the epipolar curves (MSAC), and the winner is
+refined on its inliers (Levenberg–Marquardt on the F / E manifold
 with the λ's, Cauchy loss).
 
 Units: ``lambda1``/``lambda2`` are always normalized (``x_n = (x_px - c)/s``);
@@ -43,7 +44,13 @@ METHODS = ("ransac", "kernel_voting")
 @dataclass
 class TwoViewResult:
     """Outcome of :func:`estimate_two_view`. ``success=False`` means no model
-    with enough inliers was found; the other fields are then not meaningful."""
+    with enough inliers was found; the other fields are then not meaningful.
+
+    ``lambda1``/``lambda2`` are in normalized units (``x_n = (x_px - c) / s``,
+    ``s = max(w, h) / 2``; :meth:`lambda_px` and :meth:`colmap_k` convert);
+    ``inlier_mask`` flags the inlier correspondences. ``repr()`` shows the
+    numbers a person reads, not the arrays.
+    """
 
     success: bool
     model: str
@@ -55,7 +62,7 @@ class TwoViewResult:
     E: np.ndarray | None
     R: np.ndarray | None
     t: np.ndarray | None
-    inlier_mask: np.ndarray
+    inlier_mask: np.ndarray = field(repr=False)
     num_inliers: int
     num_iterations: int
     runtime_s: float
@@ -72,6 +79,19 @@ class TwoViewResult:
     vote_peaks: np.ndarray | None = field(default=None, repr=False)
     num_models: int = 0
     num_local_opt: int = 0
+
+    def __repr__(self) -> str:
+        def g(v):
+            return "None" if v is None else f"{float(v):.4g}"
+
+        n = int(np.size(self.inlier_mask)) if self.inlier_mask is not None else 0
+        parts = [f"success={self.success}", f"model={self.model!r}", f"solver={self.solver!r}",
+                 f"method={self.method!r}", f"lambda1={g(self.lambda1)}", f"lambda2={g(self.lambda2)}"]
+        parts += [f"{name}={g(getattr(self, name))}" for name in ("focal1", "focal2")
+                  if getattr(self, name) is not None]
+        parts += [f"num_inliers={self.num_inliers}/{n}", f"num_iterations={self.num_iterations}",
+                  f"threshold_px={g(self.threshold_px)}", f"runtime_s={g(self.runtime_s)}"]
+        return f"TwoViewResult({', '.join(parts)})"
 
     def lambda_px(self, image: int = 1) -> float:
         """λ of `image` (1 or 2) in pixel units relative to the principal point."""
