@@ -7,7 +7,7 @@ input is reproduced from ``(kind, seed)`` alone::
     x1, x2 = solver_input(SOLVERS["f_l1l2_9pt"], "planar", np.random.default_rng(7))
     x1_px, x2_px = scene_input("pure_rotation", 60, np.random.default_rng(7))
 
-Scenes follow CONVENTIONS.md: camera 1 at the origin looking along +z, focal 1
+Scenes: camera 1 at the origin looking along +z, focal 1
 in normalized (= calibrated) units, division distortion with λ ≤ 0 (so every
 point has a distorted image), ``x2 ~ R x1 + t``.
 """

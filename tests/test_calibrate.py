@@ -86,9 +86,9 @@ def _bowl(centre, depth=40.0):
 def test_pooling_lets_no_single_pair_outweigh_the_others():
     # Three pairs agree on λ = −0.4; one very confident outlier says +0.3.
     profiles = [_bowl(-0.4), _bowl(-0.38), _bowl(-0.42), _bowl(0.3, depth=1000.0)]
-    lam, margin = calibrate.pool_lambda(profiles, GRID, clip=OPTS.profile_clip, separation=0.4)
+    lam, margin, second = calibrate.pool_lambda(profiles, GRID, clip=OPTS.profile_clip, separation=0.4)
     assert lam == pytest.approx(-0.4, abs=0.05)
-    assert margin > 1.0
+    assert margin > 1.0 and second >= 0.0  # the outlier's mode is the runner-up
 
 
 def test_an_ambiguous_pair_does_not_decide_the_sign():
@@ -100,7 +100,7 @@ def test_an_ambiguous_pair_does_not_decide_the_sign():
     informative = [p for p in wide + [ambiguous]
                    if calibrate.lambda_margin(p, GRID, OPTS.lambda_separation) >= OPTS.min_lambda_margin]  # ~500 inliers
     assert len(informative) == 2
-    lam, _ = calibrate.pool_lambda(informative, GRID, OPTS.profile_clip, OPTS.lambda_separation)
+    lam, _, _ = calibrate.pool_lambda(informative, GRID, OPTS.profile_clip, OPTS.lambda_separation)
     assert lam == pytest.approx(-0.4, abs=0.1)
 
 

@@ -171,3 +171,23 @@ def test_same_input_options_and_seed_give_the_same_model(room_subset_db, tmp_pat
 def test_options_check_names_the_field(field, value, message):
     with pytest.raises(ValueError, match=message):
         pipeline.ReconstructOptions(**{field: value}).check()
+
+
+def test_an_ambiguous_lambda_is_settled_by_more_than_two_views(room_subset_db, tmp_path, monkeypatch):
+    # Every camera declared ambiguous: its second mode is mapped too, and the views decide.
+    result = _map(room_subset_db, tmp_path, "ambiguous", threshold_px=2.0)
+    assert "lambda_candidates" not in result.init_info  # the room's pairs leave no doubt
+    copy = tmp_path / "forced.db"
+    shutil.copyfile(room_subset_db, copy)
+    opts = pipeline.ReconstructOptions(num_threads=THREADS, show_progress=False)
+    forced = pipeline._calibration_options(opts)
+    forced.ambiguity_margin = 1e9
+    monkeypatch.setattr(pipeline, "_calibration_options", lambda o: forced)
+    result = pipeline.map_database(copy, ROOM / "images", opts)
+    trials = result.init_info["lambda_candidates"]
+    assert len(trials) == 2 and result.init_info["lambda_candidate_chosen"] == 0
+    primary, second = (t["lambda_n"]["1"] for t in trials)
+    assert primary == pytest.approx(-0.4096, abs=0.05) and abs(second - primary) >= 0.4
+    assert trials[0]["num_registered_images"] >= trials[1]["num_registered_images"]
+    assert result.init_info["calibration"]["1"]["lambda_n"] == primary
+    assert not list(tmp_path.glob("lambda_trial_*"))  # the trial copies are gone

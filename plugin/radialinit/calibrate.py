@@ -8,9 +8,9 @@ it determines each quantity, and only the pairs that do determine it vote:
 
 1. **Principal point**: the centre of the image circle where one is visible
    (:mod:`radialinit.image_circle`), else the image centre.
-2. **λ** (normalized units, CONVENTIONS.md): each pair's robust two-view
-   estimate (LO-RANSAC, F + shared λ or F + λ1 + λ2; all pairs at once in C++
-   threads), then its *profile*: for λ
+2. **λ** (normalized units: ``x_n = (x_px - c) / s``, ``s = max(w, h) / 2``):
+   each pair's robust two-view estimate (LO-RANSAC, F + shared λ or
+   F + λ1 + λ2; all pairs at once in C++ threads), then its *profile*: for λ
    on a grid, F re-fitted with λ fixed (robust LM from the neighbouring grid
    point) and the MSAC cost of all putative matches, in units of τ² ("inliers
    lost"). A pair is informative on λ when the best λ far from its minimum costs
@@ -38,7 +38,7 @@ import logging
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import pycolmap
@@ -69,6 +69,7 @@ class CalibrationOptions:
     min_lambda_margin_fraction: float = 0.02  # and this fraction of the pair's inliers (see below)
     profile_clip: float = 10.0
     min_lambda_pairs: int = 2
+    ambiguity_margin: float = 3.0  # a second mode within this many inliers per voting pair is tried too
     max_focal_gap: float = 0.1
     min_focal_rise: float = 0.01
     min_focal_pairs: int = 2
@@ -137,12 +138,15 @@ class CameraCalibration:
     lambda_n: float | None = None
     lambda_n_spread: float | None = None  # median |λ_pair − λ| of the voting pairs
     lambda_margin: float | None = None  # per voting pair, of the pooled profile's second mode
+    lambda_second_n: float | None = None  # that second mode
     num_lambda_pairs: int = 0
     focal: float | None = None
     focal_spread: float | None = None  # median |log f_pair − log f| of the voting pairs
     num_focal_pairs: int = 0
     trusted: bool = False
     reason: str = ""
+    # The camera at the second mode, when the pairs leave λ ambiguous: more than two views decide.
+    alternative: "CameraCalibration | None" = field(default=None, repr=False)
 
     @property
     def normalization(self) -> division.Normalization:
@@ -163,6 +167,9 @@ class CameraCalibration:
 
     def to_dict(self) -> dict:
         d = asdict(self)
+        d["alternative"] = None if self.alternative is None else {
+            "lambda_n": self.alternative.lambda_n, "focal": self.alternative.focal,
+            "num_focal_pairs": self.alternative.num_focal_pairs}
         d["principal_point"] = [float(v) for v in self.principal_point]
         if self.trusted:
             d["colmap_camera"] = {"model": "SIMPLE_DIVISION", "f": self.focal, "cx": self.principal_point[0],
@@ -209,12 +216,15 @@ def _parabolic_min(values, grid) -> float:
     return float(grid[k])
 
 
-def pool_lambda(profiles, grid, clip: float, separation: float) -> tuple[float, float]:
-    """``(λ, margin)``: the minimum of the sum of clipped profiles, and the
-    extra cost, per pair, of the best λ at least ``separation`` away."""
+def pool_lambda(profiles, grid, clip: float, separation: float) -> tuple[float, float, float]:
+    """``(λ, margin, second)``: the minimum of the sum of clipped profiles; the
+    extra cost, per pair, of the best λ at least ``separation`` away; that λ."""
     total = np.sum([np.minimum(np.nan_to_num(p, nan=clip), clip) for p in profiles], axis=0)
+    total = total - total.min()
     lam = _parabolic_min(total, grid)
-    return lam, lambda_margin(total - total.min(), grid, separation) / len(profiles)
+    far = np.abs(grid - grid[int(np.argmin(total))]) >= separation - 1e-9
+    second = float(grid[far][int(np.argmin(total[far]))]) if far.any() else lam
+    return lam, lambda_margin(total, grid, separation) / len(profiles), second
 
 
 # ---------------------------------------------------------------- focal
@@ -354,18 +364,34 @@ def _profile(pair: _Pair, calib: dict, opts: CalibrationOptions, camera_id: int)
     pair.evidence.votes = [v for v in pair.evidence.votes if v.camera_id != camera_id] + [vote]
 
 
-def _focal(pair: _Pair, calib: dict, opts: CalibrationOptions, camera_id: int) -> None:
-    """Focal evidence for ``camera_id`` with the pooled λ's fixed; the other
-    camera's focal is shared (same camera), held at its pooled value, or, before
-    it has one, assumed equal."""
+def _focal_evidence(pair: _Pair, calib: dict, opts: CalibrationOptions, camera_id: int) -> tuple:
+    """``(f, gap, rise, informative)`` for ``camera_id`` with the λ's of
+    ``calib`` fixed; the other camera's focal is shared (same camera), held at
+    its pooled value, or, before it has one, assumed equal."""
     x1, x2, n1, n2, F, other, _, _ = _oriented(pair, calib, camera_id)
     F, _, _, _ = _core.refine_epipolar(F, calib[camera_id].lambda_n, calib[other].lambda_n, x1, x2, n1.scale,
                                        n2.scale, False, "fixed", opts.threshold_px, 30)
-    held = None if other == camera_id else calib[other].focal
+    f, gap, rise = focal_evidence(F, n1, n2, None if other == camera_id else calib[other].focal)
+    return f, gap, rise, gap <= opts.max_focal_gap and rise >= max(opts.min_focal_rise, 2.0 * gap)
+
+
+def _focal(pair: _Pair, calib: dict, opts: CalibrationOptions, camera_id: int) -> None:
     vote = pair.evidence.vote(camera_id)
-    vote.focal, vote.focal_gap, vote.focal_rise = focal_evidence(F, n1, n2, held)
-    vote.focal_informative = (vote.focal_gap <= opts.max_focal_gap
-                              and vote.focal_rise >= max(opts.min_focal_rise, 2.0 * vote.focal_gap))
+    vote.focal, vote.focal_gap, vote.focal_rise, vote.focal_informative = _focal_evidence(pair, calib, opts, camera_id)
+
+
+def _alternative(cal: CameraCalibration, calib: dict, pairs, opts: CalibrationOptions) -> CameraCalibration | None:
+    """The camera at its pooled profile's second mode, focal re-voted there by
+    its same-camera pairs; None if they do not determine one."""
+    alt = replace(cal, lambda_n=cal.lambda_second_n, alternative=None)
+    trial = {**calib, cal.camera_id: alt}
+    mine = [p for p in pairs if p.evidence.camera_id1 == p.evidence.camera_id2 == cal.camera_id]
+    votes = [e for e in (_focal_evidence(p, trial, opts, cal.camera_id) for p in mine) if e[3]]
+    alt.num_focal_pairs = len(votes)
+    if len(votes) < opts.min_focal_pairs:
+        return None
+    alt.focal, alt.focal_spread = pool_focal([v[0] for v in votes], [v[2] for v in votes])
+    return alt
 
 
 # -------------------------------------------------------------- cameras
@@ -392,8 +418,8 @@ def _pool_camera_lambda(cal: CameraCalibration, pairs, opts: CalibrationOptions)
     cal.num_lambda_pairs = len(voters)
     if len(voters) < opts.min_lambda_pairs:
         return
-    cal.lambda_n, cal.lambda_margin = pool_lambda([v.profile for v in voters], opts.grid, opts.profile_clip,
-                                                  opts.lambda_separation)
+    cal.lambda_n, cal.lambda_margin, cal.lambda_second_n = pool_lambda(
+        [v.profile for v in voters], opts.grid, opts.profile_clip, opts.lambda_separation)
     mins = [opts.grid[int(np.nanargmin(v.profile))] for v in voters]
     cal.lambda_n_spread = float(np.median(np.abs(np.asarray(mins) - cal.lambda_n)))
 
@@ -410,17 +436,33 @@ def _verdict(cal: CameraCalibration, opts: CalibrationOptions) -> None:
         cal.reason = f"lambda: {cal.num_lambda_pairs} informative pairs (need {opts.min_lambda_pairs})"
     elif cal.focal is None:
         cal.reason = f"focal: {cal.num_focal_pairs} pairs constrain it (need {opts.min_focal_pairs})"
-    elif cal.lambda_margin is not None and cal.lambda_margin < 1.0:
-        cal.reason = f"lambda: a second mode costs only {cal.lambda_margin:.2f} inliers per pair more"
     else:
         cal.trusted, cal.reason = True, ""
 
 
 def calibrate_cameras(database, image_dir=None, options: CalibrationOptions | None = None,
                       show_progress: bool = False) -> tuple[dict, list[PairEvidence], dict]:
-    """Each database camera's ``CameraCalibration`` (by camera id), the
-    evidence of every pair, and statistics (pairs per second). ``image_dir``
-    (optional) is where the image circles are looked for. The database is only read."""
+    """Calibrate every camera of a COLMAP database from its pairs' putative matches.
+
+    Parameters
+    ----------
+    database : path
+        A COLMAP database with features and matches; it is only read.
+    image_dir : path, optional
+        The images, where each camera's image circle is looked for (without
+        it the principal points are the image centres).
+    options : CalibrationOptions, optional
+    show_progress : bool
+
+    Returns
+    -------
+    calibrations : dict[int, CameraCalibration]
+        By camera id; ``trusted`` says whether the evidence sufficed.
+    evidence : list[PairEvidence]
+        Every pair's estimate and votes, images named by file name.
+    stats : dict
+        ``num_pairs``, ``num_estimated``, ``runtime_s``, ``pairs_per_s``.
+    """
     from tqdm import tqdm
 
     opts = options or CalibrationOptions()
@@ -461,10 +503,14 @@ def calibrate_cameras(database, image_dir=None, options: CalibrationOptions | No
     for cal in calib.values():
         _pool_camera_focal(cal, ok, opts)
         _verdict(cal, opts)
+    for cal in calib.values():
+        if cal.trusted and cal.lambda_margin < opts.ambiguity_margin:
+            cal.alternative = _alternative(cal, calib, same, opts)
     bar.close()
     elapsed = time.perf_counter() - t0
     stats = {"num_pairs": len(pairs), "num_estimated": len(ok), "runtime_s": elapsed,
              "pairs_per_s": len(pairs) / elapsed if elapsed > 0 else None}
+    log.info("calibrated from %d pairs in %.1f s (%.0f pairs/s)", len(pairs), elapsed, stats["pairs_per_s"] or 0)
     for cal in calib.values():
         log.info("camera %d: %s", cal.camera_id, _describe(cal))
     return calib, [p.evidence for p in pairs], stats

@@ -1,4 +1,4 @@
-"""The one-parameter division camera model (CONVENTIONS.md).
+"""The one-parameter division camera model.
 
 A distorted point ``p_d`` (relative to the distortion centre) undistorts to
 ``p_u = p_d / (1 + λ |p_d|²)``, homogeneous ``(x_d, y_d, 1 + λ r_d²)``. λ is

@@ -128,8 +128,25 @@ def _step(name: str, timings: dict):
 
 
 def map_database(database, image_dir, opts: ReconstructOptions, cancellation_token=None) -> MethodResult:
-    """Run ``opts.init`` on a prepared database (which it changes: cameras,
-    two-view geometries)."""
+    """Run one initialisation method on a prepared database.
+
+    Parameters
+    ----------
+    database : path
+        A database with features and matches; it is changed (cameras,
+        two-view geometries).
+    image_dir : path
+        The images (for the image circles and COLMAP's image path).
+    opts : ReconstructOptions
+        ``opts.init`` picks the method.
+    cancellation_token : pycolmap.CancellationToken, optional
+
+    Returns
+    -------
+    MethodResult
+        The models (largest first), ``init_info`` (what ``summary.json``'s
+        ``init`` holds), the runtime and, for ours, the per-camera λ votes.
+    """
     t0 = time.perf_counter()
     if opts.init != "radial":
         models = _colmap_baseline(database, image_dir, opts, opts.init)
@@ -173,6 +190,8 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
     if opts.focal_prior is not None:
         for cal in calib.values():
             cal.focal, cal.num_focal_pairs = float(opts.focal_prior), 0
+            if cal.alternative is not None:
+                cal.alternative.focal = float(opts.focal_prior)
             if cal.lambda_n is not None:
                 cal.trusted, cal.reason = True, ""
     info.update(calibration={str(c): cal.to_dict() for c, cal in calib.items()}, calibration_stats=stats,
@@ -182,25 +201,21 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
     if untrusted:
         reason = "; ".join(f"camera {c.camera_id}: {c.reason}" for c in untrusted)
         return _fallback(database, image_dir, opts, info, f"calibration not trustworthy ({reason})", False), info, votes
+    if any(cal.alternative is not None for cal in calib.values()):
+        with _step("settling ambiguous lambdas with more than two views", timings):
+            calib = _settle_ambiguities(database, image_dir, opts, calib, info, cancellation_token)
+        info["calibration"] = {str(c): cal.to_dict() for c, cal in calib.items()}
+        votes = _lambda_votes(calib, evidence, copts.grid)
     cams = [cal.camera() for cal in calib.values()]
-    with _step("re-verifying every pair with the calibrated cameras", timings):
-        write_cameras(database, cams)
-        reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token, compute_relative_pose=True)
-    init = choose_initial_pair(database, opts.min_pair_inliers)
+    with _step("start and incremental mapping, intrinsics held", timings):
+        try:
+            init, cache, models = _held_mapping(database, image_dir, opts, cams, cancellation_token)
+        except ReconstructionError as e:
+            return _fallback(database, image_dir, opts, info, f"seeding failed: {e}"), info, votes
     if init is None:
         return _fallback(database, image_dir, opts, info, "no verified pair with enough inliers and parallax"), \
             info, votes
     info["initial_pair"] = init.to_dict()
-    log.info("initial pair %s / %s: %d inliers, median triangulation angle %.1f deg", *init.image_names,
-             init.num_inliers, init.tri_angle_deg)
-    po = pipeline_options(opts.num_threads, opts.seed, image_dir, cams, refine_intrinsics=False)
-    with _step("seeding the reconstruction with the initial pair", timings):
-        try:
-            cache, manager = seed_reconstruction(database, init, po)
-        except ReconstructionError as e:
-            return _fallback(database, image_dir, opts, info, f"seeding failed: {e}"), info, votes
-    with _step("incremental mapping, intrinsics held", timings):
-        models = continue_mapping(cache, manager, po, opts.show_progress)
     if not models:
         return _fallback(database, image_dir, opts, info, "mapping from our initial pair registered nothing"), \
             info, votes
@@ -215,6 +230,57 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
     info["cameras_kept_calibrated"] = {str(c): why for _, kept in refined for c, why in kept.items()}
     info["fallback"] = None
     return [rec for rec, _ in refined], info, votes
+
+
+def _held_mapping(database, image_dir, opts: ReconstructOptions, cameras, cancellation_token=None):
+    """``cameras`` written, every pair re-verified with them, the initial pair
+    chosen and seeded, incremental mapping with the intrinsics held. Returns
+    ``(initial_pair, database_cache, models)``; ``(None, None, [])`` when no
+    pair qualifies; raises ReconstructionError when seeding fails."""
+    write_cameras(database, cameras)
+    reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token, compute_relative_pose=True)
+    init = choose_initial_pair(database, opts.min_pair_inliers)
+    if init is None:
+        return None, None, []
+    log.info("initial pair %s / %s: %d inliers, median triangulation angle %.1f deg", *init.image_names,
+             init.num_inliers, init.tri_angle_deg)
+    po = pipeline_options(opts.num_threads, opts.seed, image_dir, cameras, refine_intrinsics=False)
+    cache, manager = seed_reconstruction(database, init, po)
+    return init, cache, continue_mapping(cache, manager, po, opts.show_progress)
+
+
+def _settle_ambiguities(database, image_dir, opts: ReconstructOptions, calib: dict, info: dict,
+                        cancellation_token=None, max_cameras: int = 3) -> dict:
+    """Where the pairs leave a camera's λ between two modes (``alternative``),
+    map the whole set with each candidate, the intrinsics held, on a copy of
+    the database, and keep the one that registers the most images, then has
+    the lowest reprojection error: more than two views decide."""
+    ambiguous = [cal for cal in calib.values() if cal.alternative is not None][:max_cameras]
+    candidates = [calib] + [{**calib, cal.camera_id: cal.alternative} for cal in ambiguous]
+    trials = []
+    for k, cand in enumerate(candidates):
+        trial_db = Path(database).with_name(f"lambda_trial_{k}.db")
+        shutil.copyfile(database, trial_db)
+        try:
+            _, _, models = _held_mapping(trial_db, image_dir, replace(opts, show_progress=False),
+                                         [cal.camera() for cal in cand.values()], cancellation_token)
+        except ReconstructionError:
+            models = []
+        finally:
+            for suffix in ("", "-wal", "-shm"):
+                Path(f"{trial_db}{suffix}").unlink(missing_ok=True)
+        best = models[0] if models else None
+        trials.append({"lambda_n": {str(c): cal.lambda_n for c, cal in cand.items()},
+                       "num_registered_images": best.num_reg_images() if best else 0,
+                       "mean_reprojection_error_px": best.compute_mean_reprojection_error() if best else None})
+    score = [(t["num_registered_images"], -(t["mean_reprojection_error_px"] or np.inf)) for t in trials]
+    chosen = max(range(len(trials)), key=lambda k: (score[k], -k))  # a tie keeps the pairs' own choice
+    for t in trials:
+        log.info("lambda candidates %s: %d images, %s px", t["lambda_n"], t["num_registered_images"],
+                 t["mean_reprojection_error_px"])
+    info["lambda_candidates"] = trials
+    info["lambda_candidate_chosen"] = chosen
+    return candidates[chosen]
 
 
 def _fallback(database, image_dir, opts: ReconstructOptions, info: dict, reason: str, cameras_written=True) -> list:

@@ -43,7 +43,7 @@ def rotation_matrix(axis, angle: float) -> np.ndarray:
 
 
 def canonical(M: np.ndarray) -> np.ndarray:
-    """Unit Frobenius norm, largest-magnitude entry positive (CONVENTIONS.md)."""
+    """Unit Frobenius norm, largest-magnitude entry positive (the sign convention of every F and E here)."""
     M = np.asarray(M, dtype=float)
     M = M / np.linalg.norm(M)
     return M if M.flat[np.argmax(np.abs(M))] > 0 else -M
