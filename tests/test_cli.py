@@ -134,7 +134,7 @@ def test_compare_writes_the_report(short_run, tmp_path):
     report = json.loads((out / "report.json").read_text())
     assert set(report["methods"]) == {"radial", "colmap", "colmap-division"}
     ours = report["methods"]["radial"]
-    assert ours["ray_angle_error_deg_mean"] < 1.0 and ours["num_registered_images"] == 3
+    assert ours["ray_angle_error_deg_mean"] < 0.3 and ours["num_registered_images"] == 3
     page = (out / "report.html").read_text()
     assert "<table>" in page and page.count("data:image/png;base64,") == 3
     for name in report["methods"]:

@@ -82,14 +82,12 @@ def test_end_to_end_beats_both_baselines_on_the_equidistant_scene(courtyard_repo
 def test_end_to_end_short_equidistant_sequence_only_ours_is_right(tmp_path):
     # Three consecutive views, triangulation angles of a few degrees: COLMAP's own
     # initialisation either finds no pair (the usual outcome) or, for some image orders,
-    # starts with a wrong camera (f ~ 700 px, ~18 deg of ray-angle error). Ours starts right;
-    # the final refinement of a division camera for this equidistant lens on three views
-    # (about 600 points, mostly near the centre) settles 0.5 deg off the best fit over the
-    # whole image circle (measured 0.51 deg).
+    # starts with a wrong camera (f ~ 700 px, ~18 deg of ray-angle error). Ours starts right
+    # (measured 0.07 deg; 0.51 deg when the seed kept the initial pair's two-view tracks).
     rep = _compare(COURTYARD, tmp_path / "out", ["courtyard_03.jpg", "courtyard_04.jpg", "courtyard_05.jpg"])
     ours = rep["methods"]["radial"]
     assert ours["num_registered_images"] == 3
-    assert ours["ray_angle_error_deg_mean"] < 1.0
+    assert ours["ray_angle_error_deg_mean"] < 0.3
     assert ours["rotation_error_deg_median"] < 0.5
     for name in ("colmap", "colmap-division"):
         base = rep["methods"][name]

@@ -21,6 +21,7 @@ from radialinit.errors import ReconstructionError
 __all__ = ["InitialPair", "choose_initial_pair", "seed_reconstruction", "TRI_ANGLE_STEPS_DEG"]
 
 TRI_ANGLE_STEPS_DEG = (16.0, 8.0, 4.0, 2.0)
+MIN_SEED_POINTS = 50  # multi-view points the seed needs before it takes two-view tracks too
 POSED_CONFIGS = ("CALIBRATED", "UNCALIBRATED", "PLANAR", "PLANAR_OR_PANORAMIC")  # with a translation
 
 
@@ -125,9 +126,16 @@ def seed_reconstruction(database, init: InitialPair, options: pycolmap.Increment
     # Positional: the binding's keyword names are shifted.
     mapper.register_initial_image_pair(mapper_options, init.image_id1, init.image_id2, init.cam2_from_cam1)
     tri = options.get_triangulation()
-    tri.ignore_two_view_tracks = False  # with two images registered, every track is a two-view one
-    for image_id in (init.image_id1, init.image_id2):
-        mapper.triangulate_image(tri, image_id)
+    # As COLMAP does, only points that more images see: those seen by the pair alone have the
+    # pair's small parallax, and on three views (the courtyard excerpt) they pull the final
+    # focal 2 % off (ray error 0.07° -> 0.51°). A sparse set may have too few of the others:
+    # then the pair's own tracks too (the real 200° set: 3 points without them).
+    for ignore_two_view_tracks in (True, False):
+        tri.ignore_two_view_tracks = ignore_two_view_tracks
+        for image_id in (init.image_id1, init.image_id2):
+            mapper.triangulate_image(tri, image_id)
+        if rec.num_points3D() >= MIN_SEED_POINTS:
+            break
     if rec.num_points3D() < 16:
         mapper.end_reconstruction(True)
         raise ReconstructionError(f"the initial pair triangulated only {rec.num_points3D()} points")
