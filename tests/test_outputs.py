@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 
 import pytest
 
@@ -115,3 +116,101 @@ def test_inputs_inside_the_entries_a_run_replaces_are_refused(tmp_path):
     with pytest.raises(ReconstructionError, match="IMAGE_DIR .* lies inside sparse"):
         outputs.check_output_dir(out, True, [("IMAGE_DIR", out / "sparse" / "0")])
     outputs.check_output_dir(out, True, [("IMAGE_DIR", tmp_path / "images"), ("--database", None)])
+
+
+# ------------------------------------------------- summary.json and compare's folders (real runs)
+
+from pathlib import Path  # noqa: E402
+import shutil  # noqa: E402
+
+EXAMPLE_IMAGES = Path(__file__).resolve().parents[1] / "example_data" / "courtyard_equidistant" / "images"
+SHORT = ["courtyard_03.jpg", "courtyard_04.jpg", "courtyard_05.jpg"]
+
+
+@pytest.fixture(scope="module")
+def short_images(tmp_path_factory):
+    images = tmp_path_factory.mktemp("images")
+    for n in SHORT:
+        shutil.copyfile(EXAMPLE_IMAGES / n, images / n)
+    return images
+
+
+def _check_cameras(summary, ours: bool):
+    for cam in summary["cameras"]:
+        assert list(cam["params"]) == ["f", "cx", "cy", "k"]  # named by the model
+        assert cam["num_images"] == summary["num_registered_images"]
+        assert cam["focal_prior_used_for_verification"] is ours
+        assert isinstance(cam["has_prior_focal_length"], bool)
+
+
+def test_reconstruct_summary_has_features_runtime_and_named_params(short_images, tmp_path, caplog):
+    from radialinit.pipeline import ReconstructOptions, reconstruct
+
+    out = tmp_path / "out"
+    with caplog.at_level("INFO", logger="radialinit"):
+        s = reconstruct(short_images, out, ReconstructOptions(num_threads=2, show_progress=False))
+    log = caplog.text  # every COLMAP phase says what it did (pycolmap gives them no progress callback)
+    assert re.search(r"feature extraction done in [\d.]+ s: \d+ keypoints in 3 images", log)
+    assert re.search(r"matching done in [\d.]+ s: 3 matched pairs, 3 verified", log)
+    assert re.search(r"verification done in [\d.]+ s: 3 of 3 matched pairs verified", log)
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk == json.loads(json.dumps(s))
+    assert 0 < on_disk["features_runtime_s"] < on_disk["runtime_s"]
+    assert on_disk["init"]["fallback"] is None
+    _check_cameras(on_disk, ours=True)
+
+
+def test_compare_keeps_one_database_and_names_the_ground_truth_path(short_images, tmp_path):
+    from radialinit.pipeline import ReconstructOptions, compare
+
+    out = tmp_path / "cmp"
+    gt = EXAMPLE_IMAGES.parent / "ground_truth"
+    rep = compare(short_images, out, ReconstructOptions(num_threads=2, show_progress=False), ground_truth=gt)
+    assert rep["ground_truth"] == str(gt)
+    assert (out / "database.db").is_file()
+    assert sorted(p.name for p in out.rglob("*.db*")) == ["database.db"]  # no per-method working copies
+    for method in ("radial", "colmap", "colmap-division"):
+        s = json.loads((out / method / "summary.json").read_text())
+        assert 0 < s["features_runtime_s"] < s["runtime_s"]
+        _check_cameras(s, ours=method == "radial" and s["init"]["fallback"] is None)
+    page = (out / "report.html").read_text()
+    assert "Reconstruction(" not in page and str(gt) in page
+
+
+# ------------------------------------------------------------- progress
+
+
+def test_registration_bar_never_overshoots_its_total(monkeypatch):
+    from radialinit import mapping
+
+    bars = []
+
+    class Bar(mapping.tqdm):
+        def __init__(self, *a, **k):
+            super().__init__(*a, **k)
+            self.seen = []
+            bars.append(self)
+
+        def update(self, n=1):
+            super().update(n)
+            self.seen.append(self.n)
+
+    class Pipeline:  # a second model registers images again: 2 + 10 + 2 + 4 callbacks for 12 images
+        def __init__(self):
+            self.callbacks = {}
+
+        def add_callback(self, kind, fn):
+            self.callbacks[kind] = fn
+
+        def run(self):
+            cb = mapping.pycolmap.IncrementalPipelineCallback
+            for model in (10, 4):
+                self.callbacks[cb.INITIAL_IMAGE_PAIR_REG_CALLBACK]()
+                for _ in range(model):
+                    self.callbacks[cb.NEXT_IMAGE_REG_CALLBACK]()
+
+    monkeypatch.setattr(mapping, "tqdm", Bar)
+    mapping._run_with_progress(Pipeline(), 12, True)
+    assert bars[0].total == 12 and max(bars[0].seen) == 12 and bars[0].n == 12
+    mapping._run_with_progress(Pipeline(), 12, True, registered=11)  # a seeded start counts its images
+    assert max(bars[1].seen) == 12

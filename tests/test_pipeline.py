@@ -59,11 +59,11 @@ def test_end_to_end_meets_the_targets(scene, room_report, courtyard_report):
     cam = ours["cameras"][0]
     assert cam["model"] == "SIMPLE_DIVISION"
     if scene == "room":  # the exact model: f 300, k -0.36
-        assert cam["params"][0] == pytest.approx(300.0, rel=0.005)
-        assert cam["params"][3] == pytest.approx(-0.36, abs=0.005)
+        assert cam["params"]["f"] == pytest.approx(300.0, rel=0.005)
+        assert cam["params"]["k"] == pytest.approx(-0.36, abs=0.005)
     else:  # the best division fit of the equidistant lens: f 294.56, k -0.3834
-        assert cam["params"][0] == pytest.approx(294.56, rel=0.02)
-        assert cam["params"][3] == pytest.approx(-0.3834, abs=0.02)
+        assert cam["params"]["f"] == pytest.approx(294.56, rel=0.02)
+        assert cam["params"]["k"] == pytest.approx(-0.3834, abs=0.02)
 
 
 def test_end_to_end_beats_both_baselines_on_the_equidistant_scene(courtyard_report):

@@ -1,6 +1,7 @@
 """Metrics, ground-truth errors and the HTML report, on small synthetic models."""
 
 import json
+import re
 
 import cv2
 import numpy as np
@@ -125,21 +126,96 @@ def test_undistorted_preview_of_a_pinhole_image_is_the_image():
     assert diff.max() <= 1.0
 
 
-def test_write_report_is_self_contained(tmp_path):
-    gt = _synthetic()
+def _two_methods(tmp_path, num_frames=5):
+    """The truth as "radial" (with λ votes) and a copy with a worse focal as "colmap", and their images."""
+    gt = _synthetic(num_frames=num_frames)
     image_dir = tmp_path / "images"
     image_dir.mkdir()
+    rng = np.random.default_rng(0)
     for im in gt.images.values():
-        cv2.imwrite(str(image_dir / im.name), np.full((768, 1024), 128, np.uint8))
-    summary = {"num_images": 5, **report.reconstruction_stats(gt), "runtime_s": 1.0,
-               "cameras": [report.camera_dict(c) for c in gt.cameras.values()],
-               "init": {"method": "radial", "fallback": None}}
+        cv2.imwrite(str(image_dir / im.name), cv2.GaussianBlur((rng.random((768, 1024)) * 255).astype(np.uint8),
+                                                               (0, 0), 3.0))
+    worse = pycolmap.Reconstruction(gt)
+    for cam in worse.cameras.values():
+        cam.params = [cam.params[0] * 1.1, *cam.params[1:]]
     grid = np.linspace(-1, 1, 50)
     votes = {1: {"lambda": grid.tolist(), "cost": (40 * np.abs(grid + 0.3)).tolist(), "chosen": -0.3, "num_pairs": 7}}
-    rep = report.write_report(tmp_path, image_dir, {"radial": ([gt], summary, votes)}, gt)
+    methods = {}
+    for name, rec, v in (("radial", gt, votes), ("colmap", worse, None)):
+        summary = {"num_images": num_frames, **report.reconstruction_stats(rec), "runtime_s": 1.0,
+                   "cameras": [{**report.camera_dict(c), "num_images": num_frames} for c in rec.cameras.values()],
+                   "init": {"method": name, "fallback": None}}
+        methods[name] = ([rec], summary, v)
+    return gt, image_dir, methods
+
+
+def test_camera_dict_names_the_parameters():
+    cam = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
+    d = report.camera_dict(cam)
+    assert d["params"] == {"f": 300.0, "cx": 320.0, "cy": 240.0, "k": pytest.approx(-0.36)}
+    cam = pycolmap.Camera(model="OPENCV_FISHEYE", width=640, height=480, params=[1, 2, 3, 4, 5, 6, 7, 8])
+    assert list(report.camera_dict(cam)["params"]) == ["fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4"]
+
+
+def test_verdict_names_the_best_method_and_its_margin():
+    assert report.verdict({"radial": 0.16, "colmap": 1.0, "colmap-division": 0.5}, "low", "{:.3f}", "°") == \
+        (["radial"], "radial best by 0.340° (lower is better)")
+    assert report.verdict({"radial": 12, "colmap": 10}, "high", "{:d}", " images") == \
+        (["radial"], "radial best by 2 images (higher is better)")
+    assert report.verdict({"radial": 12, "colmap": 12, "x": 3}, "high", "{:d}")[0] == ["radial", "colmap"]
+    assert report.verdict({"radial": 1.0, "colmap": None, "x": float("nan")}, "low", "{:.3f}") == ([], "")
+
+
+def test_write_report_is_self_contained(tmp_path):
+    gt, image_dir, methods = _two_methods(tmp_path)
+    gt_dir = tmp_path / "gt"
+    gt_dir.mkdir()
+    gt.write_text(str(gt_dir))
+    rep = report.write_report(tmp_path, image_dir, methods, gt, ground_truth_path=gt_dir)
     data = json.loads((tmp_path / "report.json").read_text())
     assert data["methods"]["radial"]["rotation_error_deg_max"] < 1e-6
     assert rep["methods"]["radial"]["num_registered_images"] == 5
+    assert data["ground_truth"] == str(gt_dir)
+    assert data["verdicts"]["ray_angle_error_deg_mean"]["best"] == ["radial"]
     page = (tmp_path / "report.html").read_text()
     assert page.count("data:image/png;base64,") == 3  # λ votes, preview, camera centres
     assert "http" not in page  # nothing fetched from outside
+    assert "Reconstruction(" not in page and str(gt_dir) in page
+    assert re.search(r"radial best by \d+\.\d+° \(lower is better\)", page)
+    assert "<td class=best>" in page
+    # A Reconstruction without a path is named as such, never by its repr.
+    report.write_report(tmp_path, image_dir, methods, gt)
+    page = (tmp_path / "report.html").read_text()
+    assert "Reconstruction(" not in page and "given as a pycolmap.Reconstruction" in page
+
+
+def test_report_without_ground_truth_shows_what_separates_the_methods(tmp_path):
+    _, image_dir, methods = _two_methods(tmp_path)
+    report.write_report(tmp_path, image_dir, methods)
+    page = (tmp_path / "report.html").read_text()
+    for text in ("mean reprojection error", "mean track length", "Estimated cameras", "f = 330", "k = -0.3",
+                 "camera consistency across images", "1 camera for 5 images", "Undistorted preview of"):
+        assert text in page, text
+    assert page.count("data:image/png;base64,") == 2  # λ votes, preview
+    assert "ground truth: none" in page
+
+
+def test_camera_consistency_gives_the_spread_of_f():
+    cams = [{"camera_id": i, "model": "SIMPLE_DIVISION", "width": 640, "height": 480, "num_images": 1,
+             "params": {"f": f, "cx": 320.0, "cy": 240.0, "k": -0.3}} for i, f in ((1, 300.0), (2, 303.0), (3, 306.0))]
+    text = report._camera_consistency({"cameras": cams})
+    assert "3 cameras (camera 1: 1 images" in text and "spread 2.0% over 3 cameras" in text
+
+
+def test_lambda_plot_draws_the_lambda_used_and_the_refined_one(monkeypatch):
+    lines = []
+    import matplotlib.axes
+
+    real = matplotlib.axes.Axes.axvline
+    monkeypatch.setattr(matplotlib.axes.Axes, "axvline",
+                        lambda self, x, **kw: lines.append((x, kw.get("label"))) or real(self, x, **kw))
+    grid = np.linspace(-1, 1, 21)
+    votes = {1: {"lambda": grid.tolist(), "cost": (10 * np.abs(grid + 0.6)).tolist(), "chosen": -0.45, "num_pairs": 3}}
+    assert report._lambda_votes_plot(votes, {1: -0.47})
+    assert lines == [(-0.45, "camera 1: λ used by the start = -0.450"),
+                     (-0.47, "camera 1: λ after refinement = -0.470")]

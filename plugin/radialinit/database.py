@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 import shutil
 import sqlite3
+import time
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -198,6 +199,21 @@ def two_view_geometry_options(seed: int, compute_relative_pose: bool = False) ->
     return opts
 
 
+def log_counts(database, phase: str, seconds: float) -> dict:
+    """Log what a COLMAP phase left in ``database`` (pycolmap gives these
+    calls no progress callback, so each phase says what it did when done):
+    images, keypoints, matched and verified pairs. Returns the counts."""
+    with open_database(database) as db:
+        counts = {"images": int(db.num_images()), "keypoints": int(db.num_keypoints()),
+                  "matched_pairs": int(db.num_matched_image_pairs()),
+                  "verified_pairs": int(db.num_verified_image_pairs())}
+    what = {"feature extraction": f"{counts['keypoints']} keypoints in {counts['images']} images",
+            "matching": f"{counts['matched_pairs']} matched pairs, {counts['verified_pairs']} verified",
+            "verification": f"{counts['verified_pairs']} of {counts['matched_pairs']} matched pairs verified"}
+    log.info("%s done in %.1f s: %s", phase, seconds, what.get(phase.split(" (")[0], str(counts)))
+    return counts
+
+
 def extract_and_match(
     database,
     image_dir,
@@ -245,6 +261,7 @@ def extract_and_match(
     pycolmap.Database.open(database).close()  # creates it
     pycolmap.import_images(database, image_dir, camera_mode=CAMERA_MODES[camera_mode],
                            image_names=list(image_names), options=reader)
+    t = time.perf_counter()
     pycolmap.extract_features(
         database,
         image_dir,
@@ -255,6 +272,10 @@ def extract_and_match(
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
     )
+    log_counts(database, "feature extraction", time.perf_counter() - t)
+    n = len(list(image_names))
+    log.info("matching %d image pairs (exhaustive) ...", n * (n - 1) // 2)
+    t = time.perf_counter()
     pycolmap.match_exhaustive(
         database,
         matching_options=pycolmap.FeatureMatchingOptions(num_threads=num_threads),
@@ -262,10 +283,12 @@ def extract_and_match(
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
     )
+    log_counts(database, "matching", time.perf_counter() - t)
 
 
 def _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token) -> None:
     # The extraction of extract_and_match (keep the two in step).
+    t = time.perf_counter()
     pycolmap.extract_features(
         database,
         image_dir,
@@ -276,6 +299,7 @@ def _extract(database, image_dir, image_names, camera_mode, reader, num_threads,
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
     )
+    log_counts(database, "feature extraction", time.perf_counter() - t)
 
 
 def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_token=None) -> None:
@@ -294,6 +318,7 @@ def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_
     cancellation_token : pycolmap.CancellationToken, optional
         Stops matching when cancelled.
     """
+    t = time.perf_counter()
     pycolmap.match_exhaustive(
         database,
         matching_options=pycolmap.FeatureMatchingOptions(num_threads=num_threads),
@@ -301,6 +326,7 @@ def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
     )
+    log_counts(database, "matching", time.perf_counter() - t)
 
 
 def set_camera_model(database, model: str) -> None:
@@ -355,14 +381,15 @@ def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_
     """
     with open_database(database) as db:
         db.clear_two_view_geometries()
+        log.info("re-verifying %d matched pairs with the database cameras ...", db.num_matched_image_pairs())
+    t = time.perf_counter()
     pycolmap.geometric_verification(
         database,
         verifier_options=pycolmap.GeometricVerifierOptions(num_threads=num_threads),
         two_view_geometry_options=two_view_geometry_options(seed, compute_relative_pose),
         cancellation_token=cancellation_token,
     )
-    with open_database(database) as db:
-        return int(db.num_verified_image_pairs())
+    return log_counts(database, "verification", time.perf_counter() - t)["verified_pairs"]
 
 
 def pair_matches(database, image_id1: int, image_id2: int, verified: bool = False):

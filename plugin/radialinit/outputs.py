@@ -178,7 +178,7 @@ class MethodResult:
 
 def summarize(result: MethodResult, num_images: int, runtime_s: float) -> dict:
     """The ``summary.json`` content of one reconstruction."""
-    from radialinit.report import camera_dict, reconstruction_stats
+    from radialinit.report import reconstruction_stats
 
     best = result.models[0] if result.models else None
     stats = reconstruction_stats(best) if best is not None else {
@@ -190,11 +190,27 @@ def summarize(result: MethodResult, num_images: int, runtime_s: float) -> dict:
         **stats,
         "num_models": len(result.models),
         "models": [reconstruction_stats(m) for m in result.models],
-        "cameras": [camera_dict(c) for c in best.cameras.values()] if best is not None else [],
+        "cameras": _cameras(best, result) if best is not None else [],
         "init": result.init_info,
         "runtime_s": float(runtime_s),
         "mapping_runtime_s": float(result.runtime_s),
     }
+
+
+def _cameras(rec, result: MethodResult) -> list:
+    """The model's cameras (:func:`radialinit.report.camera_dict`), each with
+    the number of registered images it serves and whether our calibrated
+    focal length was the prior of the two-view re-verification (ours without
+    a fallback; the baselines verify without one)."""
+    from radialinit.report import camera_dict
+
+    used = {}
+    for image_id in rec.reg_image_ids():
+        cid = rec.image(image_id).camera_id
+        used[cid] = used.get(cid, 0) + 1
+    ours = result.init == "radial" and not (result.init_info or {}).get("fallback")
+    return [{**camera_dict(c), "num_images": used.get(cid, 0), "focal_prior_used_for_verification": ours}
+            for cid, c in sorted(rec.cameras.items())]
 
 
 def write_models(models, sparse_dir) -> None:

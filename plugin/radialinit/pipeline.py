@@ -346,11 +346,13 @@ def reconstruct(image_dir, output_dir, options: ReconstructOptions | None = None
     with staged_output(output_dir, opts.overwrite) as stage:
         db = stage / "database.db"
         _prepare(db, image_dir, sizes, opts, database, cancellation_token)
+        features_s = time.perf_counter() - t0
         result = map_database(db, image_dir, opts, cancellation_token)
         if not result.models:
             raise ReconstructionError(f"--init {opts.init}: no image pair could initialise a model "
                                       "(too few matches or too little parallax)")
-        summary = write_result(stage, result, len(sizes), time.perf_counter() - t0, {"skipped_images": skipped})
+        summary = write_result(stage, result, len(sizes), time.perf_counter() - t0,
+                               {"features_runtime_s": features_s, "skipped_images": skipped})
     return summary
 
 
@@ -358,8 +360,10 @@ def compare(image_dir, output_dir, options: ReconstructOptions | None = None, gr
             cancellation_token=None) -> dict:
     """Our initialisation and both COLMAP baselines on the same features.
 
-    Writes ``output_dir/<method>/{database.db, sparse/, summary.json}``,
-    ``report.html`` and ``report.json``, replacing an earlier run entirely
+    Writes ``output_dir/database.db`` (the shared features and matches),
+    ``output_dir/<method>/{sparse/, summary.json}`` (each method's working
+    copy of the database is deleted when it is done), ``report.html`` and
+    ``report.json``, replacing an earlier run entirely
     (with ``options.overwrite``, see :func:`reconstruct`).
 
     Parameters
@@ -399,13 +403,19 @@ def compare(image_dir, output_dir, options: ReconstructOptions | None = None, gr
             log.info("%s ...", init)
             sub = stage / init
             sub.mkdir()
-            shutil.copyfile(shared_db, sub / "database.db")
-            result = map_database(sub / "database.db", image_dir, replace(opts, init=init), cancellation_token)
+            # A working copy per method (each rewrites cameras and two-view geometries), deleted when
+            # the method is done: the shared database.db is the one kept.
+            work_db = sub / "database.db"
+            shutil.copyfile(shared_db, work_db)
+            try:
+                result = map_database(work_db, image_dir, replace(opts, init=init), cancellation_token)
+            finally:
+                for suffix in ("", "-wal", "-shm", "-journal"):
+                    Path(f"{work_db}{suffix}").unlink(missing_ok=True)
             summary = write_result(sub, result, len(sizes), features_s + result.runtime_s,
-                                   {"skipped_images": skipped})
-            summary["features_runtime_s"] = features_s
+                                   {"features_runtime_s": features_s, "skipped_images": skipped})
             methods[init] = (result.models, summary, result.lambda_votes)
-        report = write_report(stage, image_dir, methods, gt)
+        report = write_report(stage, image_dir, methods, gt, ground_truth_path=ground_truth)
     return report
 
 

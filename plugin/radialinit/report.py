@@ -28,6 +28,7 @@ import pycolmap
 __all__ = [
     "reconstruction_stats",
     "camera_dict",
+    "param_names",
     "similarity_from_poses",
     "pose_errors",
     "image_circle_grid",
@@ -51,13 +52,20 @@ def reconstruction_stats(rec) -> dict:
     }
 
 
+def param_names(cam) -> list[str]:
+    """The model's parameter names in order (``f, cx, cy, k`` for ``SIMPLE_DIVISION``)."""
+    return [n.strip() for n in cam.params_info.split(",")]
+
+
 def camera_dict(cam) -> dict:
+    """One camera of ``summary.json``: its parameters keyed by the model's
+    names (:func:`param_names`) and the flag as the camera itself carries it."""
     return {
         "camera_id": int(cam.camera_id),
         "model": cam.model.name,
         "width": int(cam.width),
         "height": int(cam.height),
-        "params": [float(p) for p in cam.params],
+        "params": {n: float(v) for n, v in zip(param_names(cam), cam.params)},
         "has_prior_focal_length": bool(cam.has_prior_focal_length),
     }
 
@@ -280,20 +288,31 @@ def _preview_plot(image_path, cameras: dict) -> str:
     return _png(fig)
 
 
-def _lambda_votes_plot(votes: dict) -> str:
-    """Per camera, the summed clipped λ profiles of its voting pairs, with the λ chosen."""
-    fig, ax = _figure()
+def _lambda_votes_plot(votes: dict, final: dict | None = None) -> str:
+    """Per camera, the summed clipped λ profiles of its voting pairs: the
+    profile's minimum (the vote, a dot), the λ the start used (dashed, the
+    calibration's ``lambda_n``) and, from ``final`` (camera id → λ_n), the λ of
+    the refined camera (dotted)."""
+    fig, ax = _figure(7.0, 4.0)
+    final = final or {}
     for k, (cid, v) in enumerate(sorted(votes.items())):
         colour = f"C{k}"
-        ax.plot(v["lambda"], v["cost"], lw=1.5, color=colour, label=f"camera {cid} ({v['num_pairs']} pairs)")
+        lam, cost = np.asarray(v["lambda"], dtype=float), np.asarray(v["cost"], dtype=float)
+        ax.plot(lam, cost, lw=1.5, color=colour, label=f"camera {cid}: summed profile of {v['num_pairs']} pairs")
+        if np.isfinite(cost).any():
+            i = int(np.nanargmin(cost))
+            ax.plot(lam[i], cost[i], "o", color=colour, ms=6,
+                    label=f"camera {cid}: vote minimum, λ = {lam[i]:.2f} (grid)")
         if v.get("chosen") is not None:
-            ax.axvline(v["chosen"], color=colour, ls="--", lw=1)
-            ax.annotate(f"λ = {v['chosen']:.3f}", (v["chosen"], 0), textcoords="offset points", xytext=(4, 8 + 12 * k),
-                        color=colour, fontsize=8)
-    ax.legend(fontsize=8)
-    ax.set_xlabel("λ (normalized units)")
+            ax.axvline(v["chosen"], color=colour, ls="--", lw=1.2,
+                       label=f"camera {cid}: λ used by the start = {v['chosen']:.3f}")
+        if final.get(cid) is not None and np.isfinite(final[cid]):
+            ax.axvline(final[cid], color=colour, ls=":", lw=1.5,
+                       label=f"camera {cid}: λ after refinement = {final[cid]:.3f}")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=1, frameon=False)
+    ax.set_xlabel("λ (normalized units: λ_n = k (s / f)², s = max(w, h) / 2)")
     ax.set_ylabel("inliers lost, summed over voting pairs")
-    ax.set_title("λ voted by the informative pairs (dashed: the λ chosen)")
+    ax.set_title("λ voted by the informative pairs")
     return _png(fig)
 
 
@@ -325,94 +344,211 @@ def _centres_plot(errors: dict) -> str:
 
 # --------------------------------------------------------------- report
 
+# (key, label, format, unit, better): "low" or "high" gets a verdict, None none.
 _ROWS = [
-    ("num_registered_images", "registered images", "{:d}"),
-    ("num_points3D", "3-D points", "{:d}"),
-    ("mean_reprojection_error_px", "mean reprojection error (px)", "{:.3f}"),
-    ("mean_track_length", "mean track length", "{:.2f}"),
-    ("runtime_s", "time (s)", "{:.1f}"),
-    ("rotation_error_deg_median", "rotation error, median (°)", "{:.3f}"),
-    ("centre_error_rel_median", "camera-centre error, median (rel.)", "{:.4f}"),
-    ("ray_angle_error_deg_mean", "ray-angle calibration error, mean in image circle (°)", "{:.3f}"),
-    ("ray_angle_error_deg_max", "ray-angle calibration error, max in image circle (°)", "{:.3f}"),
+    ("num_registered_images", "registered images", "{:d}", " images", "high"),
+    ("registered_fraction", "registered fraction of the ground truth's images", "{:.2f}", "", "high"),
+    ("num_points3D", "3-D points", "{:d}", " points", "high"),
+    ("mean_reprojection_error_px", "mean reprojection error (px)", "{:.3f}", " px", "low"),
+    ("mean_track_length", "mean track length (images per point)", "{:.2f}", "", "high"),
+    ("num_cameras", "cameras", "{:d}", "", None),
+    ("runtime_s", "time (s)", "{:.1f}", " s", "low"),
+    ("rotation_error_deg_median", "rotation error, median (°)", "{:.3f}", "°", "low"),
+    ("centre_error_rel_median", "camera-centre error, median (rel.)", "{:.4f}", "", "low"),
+    ("ray_angle_error_deg_mean", "ray-angle calibration error, mean in image circle (°)", "{:.3f}", "°", "low"),
+    ("ray_angle_error_deg_max", "ray-angle calibration error, max in image circle (°)", "{:.3f}", "°", "low"),
 ]
 
 
-def _cell(value, fmt: str) -> str:
+def _number(value):
+    """``value`` as a finite float, or None (missing, NaN, not a number)."""
+    if isinstance(value, bool) or value is None:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    return v if np.isfinite(v) else None
+
+
+def _cell(value, fmt: str, missing: str = "not measured") -> str:
     if value is None:
-        return "–"
+        return missing
+    if isinstance(value, float) and not np.isfinite(value):
+        return "not defined"
     try:
         return fmt.format(value)
     except (ValueError, TypeError):
         return html.escape(str(value))
 
 
-def write_report(out_dir, image_dir, methods: dict, ground_truth=None) -> dict:
+def verdict(values: dict, better: str, fmt: str, unit: str = "") -> tuple[list, str]:
+    """The best methods of one metric row and its verdict line.
+
+    ``values`` maps a method to its value (None or NaN: not compared);
+    ``better`` is ``"low"`` or ``"high"``. Returns ``(best_methods, text)``:
+    ``"radial best by 0.840°"`` (the margin to the next method), a tie, or
+    ``""`` when fewer than two methods have a value."""
+    nums = {n: v for n, v in ((n, _number(v)) for n, v in values.items()) if v is not None}
+    if len(nums) < 2:
+        return [], ""
+    sign = 1.0 if better == "low" else -1.0
+    order = sorted(nums, key=lambda n: sign * nums[n])
+    shown = {n: _cell(nums[n] if "d}" not in fmt else int(nums[n]), fmt) for n in order}
+    best = [n for n in order if shown[n] == shown[order[0]]]
+    if len(best) > 1:
+        return best, f"tie: {', '.join(best)} at {shown[order[0]]}{unit}"
+    margin = abs(nums[order[0]] - nums[order[1]])
+    text = fmt.format(int(round(margin)) if "d}" in fmt else margin)
+    return best, f"{order[0]} best by {text}{unit} ({'lower' if better == 'low' else 'higher'} is better)"
+
+
+def _camera_consistency(row: dict) -> str:
+    """How the estimated cameras agree: per camera its images; for several
+    cameras of one model and size, the spread of f ((max − min) / median)."""
+    cams = row.get("cameras") or []
+    if not cams:
+        return "no model"
+    images = [c.get("num_images") for c in cams]
+    if len(cams) == 1:
+        return f"1 camera for {images[0] if images[0] is not None else 'all'} images"
+    per = ", ".join(f"camera {c['camera_id']}: {c.get('num_images', 0)} images" for c in cams)
+    parts = [f"{len(cams)} cameras ({per})"]
+    groups: dict = {}
+    for c in cams:
+        f = _number((c.get("params") or {}).get("f")) if isinstance(c.get("params"), dict) else None
+        if f is not None:
+            groups.setdefault((c["model"], c["width"], c["height"]), []).append(f)
+    for (model, w, h), fs in groups.items():
+        if len(fs) > 1:
+            spread = (max(fs) - min(fs)) / float(np.median(fs))
+            parts.append(f"{model} {w}x{h}: f {min(fs):.1f} to {max(fs):.1f} px, spread {100 * spread:.1f}% over {len(fs)} cameras")
+    return "; ".join(parts)
+
+
+def _lambda_n(cam: dict):
+    p = cam.get("params")
+    if not isinstance(p, dict) or cam.get("model") not in ("SIMPLE_DIVISION", "DIVISION") or "k" not in p:
+        return None
+    f = p.get("f") or (p["fx"] * p["fy"]) ** 0.5
+    return float(p["k"] * (max(cam["width"], cam["height"]) / 2.0 / f) ** 2)
+
+
+def _common_image(methods: dict):
+    """An image registered in every method's largest model (else in the first one's)."""
+    sets = [{m[0].image(i).name for i in m[0].reg_image_ids()} for m, _, _ in methods.values() if m]
+    if not sets:
+        return None
+    common = set.intersection(*sets)
+    return min(common) if common else min(sets[0])
+
+
+def write_report(out_dir, image_dir, methods: dict, ground_truth=None, ground_truth_path=None) -> dict:
     """``report.json`` and a self-contained ``report.html`` in ``out_dir``.
 
     ``methods`` maps a method name to ``(models, summary, lambda_votes)``: its
     reconstructions (largest first), its ``summary.json`` content and its
-    per-camera λ votes (:func:`radialinit.pipeline.map_database`; or None)."""
+    per-camera λ votes (:func:`radialinit.pipeline.map_database`; or None).
+    ``ground_truth`` is a model folder or a ``pycolmap.Reconstruction``; the
+    report names ``ground_truth_path`` (default: ``ground_truth`` if it is a
+    path)."""
     out_dir = Path(out_dir)
     gt = None
     if ground_truth is not None:
         gt = ground_truth if isinstance(ground_truth, pycolmap.Reconstruction) else pycolmap.Reconstruction(str(ground_truth))
+    if ground_truth_path is None and ground_truth is not None and not isinstance(ground_truth, pycolmap.Reconstruction):
+        ground_truth_path = ground_truth
     rows, errors = {}, {}
     for name, (models, summary, _) in methods.items():
         row = {k: v for k, v in summary.items() if k not in ("models", "init")}
         row["init"] = {k: v for k, v in summary["init"].items() if k not in ("pairs",)}
+        row["num_cameras"] = len(summary.get("cameras") or [])
         if gt is not None and models:
             errors[name] = ground_truth_errors(models[0], gt)
             row.update({k: v for k, v in errors[name].items() if not k.endswith("centres")})
         rows[name] = row
-    report = {"image_dir": str(image_dir), "ground_truth": str(ground_truth) if ground_truth else None, "methods": rows}
+    gt_text = None
+    if ground_truth is not None:
+        gt_text = str(ground_truth_path) if ground_truth_path is not None else "given as a pycolmap.Reconstruction"
+    report = {"image_dir": str(image_dir), "ground_truth": gt_text, "methods": rows, "verdicts": {}}
+    for key, label, fmt, unit, better in _ROWS:
+        if better and any(key in r for r in rows.values()):
+            best, text = verdict({n: r.get(key) for n, r in rows.items()}, better, fmt, unit)
+            if text:
+                report["verdicts"][key] = {"best": best, "text": text}
     (out_dir / "report.json").write_text(json.dumps(report, indent=2))
 
     plots = []
-    votes = next((v for _, (_, _, v) in methods.items() if v), None)
-    if votes:
-        plots.append(("λ votes", _lambda_votes_plot(votes)))
-    previews = {}
-    for name, (models, _, _) in methods.items():
-        if models:
-            image = models[0].image(min(models[0].reg_image_ids()))
-            previews.setdefault("image", Path(image_dir) / image.name)
-            previews[name] = models[0].camera(image.camera_id)
-    if previews:
-        plots.append(("Undistorted preview", _preview_plot(previews.pop("image"), previews)))
+    voted = next(((n, v) for n, (_, _, v) in methods.items() if v), None)
+    if voted:
+        final = {int(c["camera_id"]): _lambda_n(c) for c in rows[voted[0]].get("cameras") or []}
+        plots.append(("λ votes", _lambda_votes_plot(voted[1], final)))
+    name = _common_image(methods)
+    if name is not None:
+        previews = {}
+        for method, (models, _, _) in methods.items():
+            if models:
+                image = next((models[0].image(i) for i in models[0].reg_image_ids() if models[0].image(i).name == name),
+                             None)
+                if image is not None:
+                    previews[method] = models[0].camera(image.camera_id)
+        plots.append((f"Undistorted preview of {name}", _preview_plot(Path(image_dir) / name, previews)))
     if errors:
         plots.append(("Camera centres", _centres_plot(errors)))
     (out_dir / "report.html").write_text(_html(report, plots))
     return report
 
 
+def _camera_table(report: dict) -> str:
+    """Per method, per camera: model, size, images, named parameters, λ_n."""
+    rows = []
+    for n, r in report["methods"].items():
+        for c in r.get("cameras") or []:
+            p = c["params"] if isinstance(c["params"], dict) else dict(enumerate(c["params"]))
+            params = ", ".join(f"{k} = {v:.5g}" for k, v in p.items())
+            lam = _lambda_n(c)
+            rows.append(f"<tr><td>{html.escape(n)}</td><td>{c['camera_id']}</td><td>{html.escape(c['model'])}</td>"
+                        f"<td>{c['width']}x{c['height']}</td><td>{c.get('num_images', 'not counted')}</td>"
+                        f"<td>{html.escape(params)}</td><td>{'' if lam is None else f'{lam:.4f}'}</td></tr>")
+    if not rows:
+        return ""
+    return ("<h2>Estimated cameras</h2><table><tr><th>method</th><th>camera</th><th>model</th><th>size</th>"
+            "<th>registered images</th><th>parameters</th><th>λ_n</th></tr>" + "".join(rows) + "</table>")
+
+
 def _html(report: dict, plots) -> str:
     names = list(report["methods"])
-    head = "".join(f"<th>{html.escape(n)}</th>" for n in names)
+    head = "".join(f"<th>{html.escape(n)}</th>" for n in names) + "<th>verdict</th>"
     body = []
-    for key, label, fmt in _ROWS:
+    for key, label, fmt, unit, better in _ROWS:
         if not any(key in report["methods"][n] for n in names):
             continue
-        cells = "".join(f"<td>{_cell(report['methods'][n].get(key), fmt)}</td>" for n in names)
-        body.append(f"<tr><th>{html.escape(label)}</th>{cells}</tr>")
-    cams = "".join(
-        f"<td>{'<br>'.join(html.escape(c['model'] + ' ' + ', '.join(f'{p:.5g}' for p in c['params'])) for c in report['methods'][n].get('cameras', []))}</td>"
-        for n in names
-    )
-    body.append(f"<tr><th>cameras (model, params)</th>{cams}</tr>")
+        v = report["verdicts"].get(key, {"best": [], "text": ""})
+        cells = "".join(
+            f"<td{' class=best' if n in v['best'] else ''}>"
+            f"{_cell(report['methods'][n].get(key), fmt, 'no model' if not report['methods'][n].get('num_registered_images') else 'not measured')}</td>"
+            for n in names)
+        body.append(f"<tr><th>{html.escape(label)}</th>{cells}<td class=verdict>{html.escape(v['text'])}</td></tr>")
+    cons = "".join(f"<td>{html.escape(_camera_consistency(report['methods'][n]))}</td>" for n in names)
+    body.append(f"<tr><th>camera consistency across images</th>{cons}<td></td></tr>")
     inits = "".join(f"<td><code>{html.escape(_init_text(report['methods'][n]['init']))}</code></td>" for n in names)
-    body.append(f"<tr><th>initialisation</th>{inits}</tr>")
+    body.append(f"<tr><th>initialisation</th>{inits}<td></td></tr>")
     figs = "".join(
         f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}' src='data:image/png;base64,{b}'>" for t, b in plots if b
     )
+    gt = report["ground_truth"]
+    gt_html = (f"<code>{html.escape(gt)}</code>" if gt else
+               "none (the rows above are what separates the methods without it: reprojection error, track "
+               "length, the cameras and their consistency, and the undistorted previews)")
     return (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>radialinit comparison</title>"
-        "<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse}"
+        "<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;margin-bottom:1em}"
         "td,th{border:1px solid #ccc;padding:4px 8px;text-align:left;vertical-align:top}img{max-width:100%}"
+        "td.best{font-weight:bold;background:#d9f2d9}td.verdict{font-style:italic}"
         "</style></head><body><h1>radialinit: our initialisation vs COLMAP</h1>"
-        f"<p>Images: <code>{html.escape(report['image_dir'])}</code>; ground truth: "
-        f"<code>{html.escape(str(report['ground_truth']))}</code></p>"
-        f"<table><tr><th></th>{head}</tr>{''.join(body)}</table>{figs}</body></html>"
+        f"<p>Images: <code>{html.escape(report['image_dir'])}</code>; ground truth: {gt_html}</p>"
+        "<p>Best value per row in bold on green, with its margin to the next method in the last column.</p>"
+        f"<table><tr><th></th>{head}</tr>{''.join(body)}</table>{_camera_table(report)}{figs}</body></html>"
     )
 
 
