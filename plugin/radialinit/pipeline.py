@@ -253,8 +253,8 @@ def _settle_ambiguities(database, image_dir, opts: ReconstructOptions, calib: di
                         cancellation_token=None, max_cameras: int = 3) -> dict:
     """Where the pairs leave a camera's λ between two modes (``alternative``),
     map the whole set with each candidate, the intrinsics held, on a copy of
-    the database, and keep the one that registers the most images, then has
-    the lowest reprojection error: more than two views decide."""
+    the database, and keep the one that registers the most images, then
+    explains the most observations: more than two views decide."""
     ambiguous = [cal for cal in calib.values() if cal.alternative is not None][:max_cameras]
     candidates = [calib] + [{**calib, cal.camera_id: cal.alternative} for cal in ambiguous]
     trials = []
@@ -272,12 +272,15 @@ def _settle_ambiguities(database, image_dir, opts: ReconstructOptions, calib: di
         best = models[0] if models else None
         trials.append({"lambda_n": {str(c): cal.lambda_n for c, cal in cand.items()},
                        "num_registered_images": best.num_reg_images() if best else 0,
+                       "num_observations": best.compute_num_observations() if best else 0,
                        "mean_reprojection_error_px": best.compute_mean_reprojection_error() if best else None})
-    score = [(t["num_registered_images"], -(t["mean_reprojection_error_px"] or np.inf)) for t in trials]
+    # The support, as RANSAC counts it: the observations the held cameras explain within COLMAP's
+    # reprojection bound (not their mean error: a wrong λ loses the rim's points and fits the rest).
+    score = [(t["num_registered_images"], t["num_observations"]) for t in trials]
     chosen = max(range(len(trials)), key=lambda k: (score[k], -k))  # a tie keeps the pairs' own choice
     for t in trials:
-        log.info("lambda candidates %s: %d images, %s px", t["lambda_n"], t["num_registered_images"],
-                 t["mean_reprojection_error_px"])
+        log.info("lambda candidates %s: %d images, %d observations", t["lambda_n"], t["num_registered_images"],
+                 t["num_observations"])
     info["lambda_candidates"] = trials
     info["lambda_candidate_chosen"] = chosen
     return candidates[chosen]
