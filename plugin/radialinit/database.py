@@ -199,7 +199,7 @@ def two_view_geometry_options(seed: int, compute_relative_pose: bool = False) ->
     return opts
 
 
-def log_counts(database, phase: str, seconds: float) -> dict:
+def _log_counts(database, phase: str, seconds: float) -> dict:
     """Log what a COLMAP phase left in ``database`` (pycolmap gives these
     calls no progress callback, so each phase says what it did when done):
     images, keypoints, matched and verified pairs. Returns the counts."""
@@ -272,7 +272,7 @@ def extract_and_match(
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
     )
-    log_counts(database, "feature extraction", time.perf_counter() - t)
+    _log_counts(database, "feature extraction", time.perf_counter() - t)
     n = len(list(image_names))
     log.info("matching %d image pairs (exhaustive) ...", n * (n - 1) // 2)
     t = time.perf_counter()
@@ -283,7 +283,7 @@ def extract_and_match(
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
     )
-    log_counts(database, "matching", time.perf_counter() - t)
+    _log_counts(database, "matching", time.perf_counter() - t)
 
 
 def _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token) -> None:
@@ -299,7 +299,7 @@ def _extract(database, image_dir, image_names, camera_mode, reader, num_threads,
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
     )
-    log_counts(database, "feature extraction", time.perf_counter() - t)
+    _log_counts(database, "feature extraction", time.perf_counter() - t)
 
 
 def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_token=None) -> None:
@@ -326,7 +326,7 @@ def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_
         device=pycolmap.Device.cpu,
         cancellation_token=cancellation_token,
     )
-    log_counts(database, "matching", time.perf_counter() - t)
+    _log_counts(database, "matching", time.perf_counter() - t)
 
 
 def set_camera_model(database, model: str) -> None:
@@ -389,7 +389,7 @@ def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_
         two_view_geometry_options=two_view_geometry_options(seed, compute_relative_pose),
         cancellation_token=cancellation_token,
     )
-    return log_counts(database, "verification", time.perf_counter() - t)["verified_pairs"]
+    return _log_counts(database, "verification", time.perf_counter() - t)["verified_pairs"]
 
 
 def pair_matches(database, image_id1: int, image_id2: int, verified: bool = False):
