@@ -261,33 +261,13 @@ def extract_and_match(
     pycolmap.Database.open(database).close()  # creates it
     pycolmap.import_images(database, image_dir, camera_mode=CAMERA_MODES[camera_mode],
                            image_names=list(image_names), options=reader)
-    t = time.perf_counter()
-    pycolmap.extract_features(
-        database,
-        image_dir,
-        image_names=list(image_names),
-        camera_mode=CAMERA_MODES[camera_mode],
-        reader_options=reader,
-        extraction_options=pycolmap.FeatureExtractionOptions(num_threads=num_threads),
-        device=pycolmap.Device.cpu,
-        cancellation_token=cancellation_token,
-    )
-    _log_counts(database, "feature extraction", time.perf_counter() - t)
+    _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token)
     n = len(list(image_names))
     log.info("matching %d image pairs (exhaustive) ...", n * (n - 1) // 2)
-    t = time.perf_counter()
-    pycolmap.match_exhaustive(
-        database,
-        matching_options=pycolmap.FeatureMatchingOptions(num_threads=num_threads),
-        verification_options=two_view_geometry_options(seed),
-        device=pycolmap.Device.cpu,
-        cancellation_token=cancellation_token,
-    )
-    _log_counts(database, "matching", time.perf_counter() - t)
+    match_features(database, num_threads, seed, cancellation_token)
 
 
 def _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token) -> None:
-    # The extraction of extract_and_match (keep the two in step).
     t = time.perf_counter()
     pycolmap.extract_features(
         database,
@@ -304,8 +284,8 @@ def _extract(database, image_dir, image_names, camera_mode, reader, num_threads,
 
 def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_token=None) -> None:
     """Exhaustive matching of every image pair of ``database`` with COLMAP's
-    geometric verification: the matching of :func:`extract_and_match` (keep
-    the two in step). Pairs that already have matches are skipped by COLMAP.
+    geometric verification (that of :func:`extract_and_match` too). Pairs
+    that already have matches are skipped by COLMAP.
 
     Parameters
     ----------
