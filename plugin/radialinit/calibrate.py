@@ -216,11 +216,16 @@ def _parabolic_min(values, grid) -> float:
     return float(grid[k])
 
 
-def pool_lambda(profiles, grid, clip: float, separation: float) -> tuple[float, float, float]:
-    """``(λ, margin, second)``: the minimum of the sum of clipped profiles; the
-    extra cost, per pair, of the best λ at least ``separation`` away; that λ."""
+def summed_profile(profiles, clip: float) -> np.ndarray:
+    """The sum of profiles each clipped at ``clip`` (NaN counts as ``clip``), minimum 0."""
     total = np.sum([np.minimum(np.nan_to_num(p, nan=clip), clip) for p in profiles], axis=0)
-    total = total - total.min()
+    return total - total.min()
+
+
+def pool_lambda(profiles, grid, clip: float, separation: float) -> tuple[float, float, float]:
+    """``(λ, margin, second)``: the minimum of :func:`summed_profile`; the
+    extra cost, per pair, of the best λ at least ``separation`` away; that λ."""
+    total = summed_profile(profiles, clip)
     lam = _parabolic_min(total, grid)
     far = np.abs(grid - grid[int(np.argmin(total))]) >= separation - 1e-9
     second = float(grid[far][int(np.argmin(total[far]))]) if far.any() else lam

@@ -6,8 +6,8 @@ and COLMAP's two baselines side by side (:func:`compare`).
 (:mod:`radialinit.calibrate`), every pair re-verified with those cameras, the
 initial pair chosen for parallax (:mod:`radialinit.start`), mapping with the
 intrinsics held, then freed in a guarded global refinement (principal points
-too, if asked, where no image circle gave them: :mod:`radialinit.mapping`). When the calibration is not trustworthy, or the
-start fails, it runs COLMAP's default instead and says so (``init.fallback``).
+too, if asked, where no image circle gave them: :mod:`radialinit.mapping`).
+When the calibration is not trustworthy, or the start fails, it runs COLMAP's default instead and says so (``init.fallback``).
 
 ``init="colmap"``: COLMAP's default (``SIMPLE_RADIAL``, focal 1.2·max(w, h),
 no prior, its own initial pair). ``init="colmap-division"``: the same with a
@@ -23,11 +23,10 @@ from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import numpy as np
 import pycolmap
 
 from radialinit._validate import check_positive
-from radialinit.calibrate import CalibrationOptions, calibrate_cameras
+from radialinit.calibrate import CalibrationOptions, calibrate_cameras, summed_profile
 from radialinit.database import (CAMERA_MODES, prepare_database, reverify_pairs, set_camera_model, some_names,
                                  usable_images, write_cameras)
 from radialinit.errors import ReconstructionError
@@ -169,15 +168,15 @@ def _calibration_options(opts: ReconstructOptions) -> CalibrationOptions:
     return CalibrationOptions(threshold_px=opts.threshold_px, num_threads=opts.num_threads, seed=opts.seed)
 
 
-def _lambda_votes(calib: dict, evidence, grid) -> dict:
+def _lambda_votes(calib: dict, evidence, copts: CalibrationOptions) -> dict:
     """Per camera: the summed clipped λ profiles of its voting pairs, and the λ chosen (for the report)."""
     out = {}
     for cid, cal in calib.items():
         profiles = [v.profile for e in evidence for v in e.votes if v.camera_id == cid and v.lambda_informative]
         if profiles:
-            total = np.sum([np.minimum(np.nan_to_num(p, nan=10.0), 10.0) for p in profiles], axis=0)
-            out[int(cid)] = {"lambda": np.asarray(grid).tolist(), "cost": (total - total.min()).tolist(),
-                             "chosen": cal.lambda_n, "num_pairs": len(profiles)}
+            cost = summed_profile(profiles, copts.profile_clip)
+            out[int(cid)] = {"lambda": copts.grid.tolist(), "cost": cost.tolist(), "chosen": cal.lambda_n,
+                             "num_pairs": len(profiles)}
     return out
 
 
@@ -196,7 +195,7 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
                 cal.trusted, cal.reason = True, ""
     info.update(calibration={str(c): cal.to_dict() for c, cal in calib.items()}, calibration_stats=stats,
                 pairs=[e.to_dict() for e in evidence])
-    votes = _lambda_votes(calib, evidence, copts.grid)
+    votes = _lambda_votes(calib, evidence, copts)
     untrusted = [cal for cal in calib.values() if not cal.trusted]
     if untrusted:
         reason = "; ".join(f"camera {c.camera_id}: {c.reason}" for c in untrusted)
@@ -205,7 +204,7 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
         with _step("settling ambiguous lambdas with more than two views", timings):
             calib = _settle_ambiguities(database, image_dir, opts, calib, info, cancellation_token)
         info["calibration"] = {str(c): cal.to_dict() for c, cal in calib.items()}
-        votes = _lambda_votes(calib, evidence, copts.grid)
+        votes = _lambda_votes(calib, evidence, copts)
     cams = [cal.camera() for cal in calib.values()]
     with _step("start and incremental mapping, intrinsics held", timings):
         try:
