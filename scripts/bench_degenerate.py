@@ -14,7 +14,10 @@ E = [t]x R for both solvers):
   rotation     the rotation angle (rad), 0.3 → 0 (pure translation: F = [t]x,
                F33 = 0, the chart singularity of the F33 = 1 solvers)
 
-Any solver of the table runs (the two-λ ones get λ1 = λ2).
+Any solver of the table runs (the two-λ ones get λ1 = λ2). The benchmark-only
+variants need a build with ``pip install . -Ccmake.define.RADIALINIT_BENCHMARK_VARIANTS=ON``
+(or ``cmake -DRADIALINIT_BENCHMARK_VARIANTS=ON`` on a build dir); naming a
+missing one stops with that message.
 
 For every level: median log10 λ error of the closest solution (relative,
 absolute at λ = 0; tests/solver_metrics.py), the fraction above 1e-6, the
@@ -133,6 +136,10 @@ def main(argv=None) -> int:
     ap.add_argument("--count", type=int, default=200, help="instances per level")
     ap.add_argument("--solvers", default="e_l_6pt,f_l_8pt")
     args = ap.parse_args(argv)
+    try:
+        solvers.require(args.solvers.split(","))
+    except ValueError as e:
+        ap.error(str(e))
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     OUT.mkdir(parents=True, exist_ok=True)
     lines = []

@@ -2,6 +2,14 @@
 
     python scripts/bench_groebner.py [--count 10000] [--noise-count 200] [--problem NAME]
 
+Needs the benchmark-only solver variants, which the default build leaves out:
+build them with
+
+    pip install . -Ccmake.define.RADIALINIT_BENCHMARK_VARIANTS=ON
+    # or, in a CMake build dir: cmake -DRADIALINIT_BENCHMARK_VARIANTS=ON build && cmake --build build
+
+(the script stops with this message when a variant is missing).
+
 For every template variant of every configured problem: template size (read
 from the generated header), µs per solve through the batch entry point, the
 ratio to numpy.linalg.eigvals of a dim × dim matrix timed in the same run
@@ -173,6 +181,11 @@ def main(argv=None) -> int:
     ap.add_argument("--problem", choices=[c.problem for c in CONFIGS])
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
+    selected = [c for c in CONFIGS if not args.problem or c.problem == args.problem]
+    try:
+        solvers.require([v for c in selected for v in c.variants])
+    except ValueError as e:
+        ap.exit(2, f"bench_groebner: {e}\n")
     OUT.mkdir(parents=True, exist_ok=True)
     lines = []
     for cfg in CONFIGS:

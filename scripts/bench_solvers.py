@@ -32,6 +32,11 @@ is picked up automatically.
 
 Usage: ``python scripts/bench_solvers.py [--solvers a,b] [--instances N] [--quick]``.
 The markdown table it prints is what the README's benchmark section shows.
+The default build has the public solvers only; the benchmark-only variants
+(``f_l1l2_9pt_std``, ``e_l_6pt_seed``, ...) need a build with
+``pip install . -Ccmake.define.RADIALINIT_BENCHMARK_VARIANTS=ON`` (or
+``cmake -DRADIALINIT_BENCHMARK_VARIANTS=ON`` on a build dir); ``--solvers``
+naming a missing one stops with that message.
 """
 
 from __future__ import annotations
@@ -308,9 +313,10 @@ def parse_args(argv=None):
     if args.quick:
         args.instances, args.timing_instances, args.noise_instances = 300, 300, 100
     names = [n for n in args.solvers.split(",") if n] or list(solvers.SOLVERS)
-    unknown = [n for n in names if n not in solvers.SOLVERS]
-    if unknown:
-        p.error(f"unknown solver(s) {', '.join(unknown)}; known: {', '.join(solvers.SOLVERS)}")
+    try:
+        solvers.require(names)
+    except ValueError as e:
+        p.error(str(e))
     if args.instances < 1 or args.timing_instances < CHUNK or args.repeats < 1:
         p.error(f"--instances and --repeats must be >= 1 and --timing-instances >= {CHUNK}")
     args.names = names

@@ -48,13 +48,6 @@ def check_noise_free_accuracy(case: Case):
     assert np.all(err.matrix[exact] < 1e-5), np.max(err.matrix[exact])
 
 
-def check_variant(variant: str, median_max: float, fail_max: float):
-    x1s, x2s, gts = wide_range(solvers.SOLVERS[variant].num_points)
-    err = errors(variant, x1s[:600], x2s[:600], gts[:600])
-    assert quantiles(err.log10_lambda)["median"] <= median_max
-    assert np.mean(err.log10_lambda > -6) < fail_max
-
-
 def check_fixed_lambda(case: Case, lam: float):
     err = errors(case.name, *synthetic.minimal_instances(case.spec.num_points, 200, lambda1=lam, seed=2))
     assert quantiles(err.log10_lambda)["median"] <= case.median_max

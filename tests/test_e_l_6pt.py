@@ -1,6 +1,7 @@
-"""e_l_6pt (seed §4.2): E + λ from 6 points, and its benchmark variants.
-The checks and the instances are in single_lambda_checks.py; measured values
-(noise-free, off-axis instances) are in the comments."""
+"""e_l_6pt (seed §4.2): E + λ from 6 points. The checks and the instances are
+in single_lambda_checks.py; measured values (noise-free, off-axis instances)
+are in the comments. Its benchmark-only variants are checked in C++
+(cpp/tests/test_variants.cpp, in CI's build with RADIALINIT_BENCHMARK_VARIANTS=ON)."""
 
 from __future__ import annotations
 
@@ -17,22 +18,12 @@ from templategen import template, zp  # noqa: E402
 from templategen.problems import e_l_6pt as problem  # noqa: E402
 
 CASE = checks.Case("e_l_6pt", median_max=-9, noise_max=0.2)
-# (median bound, failure bound); measured on the first 600 instances: median -8.6
-# (unpolished), -14.1 (the others); above 1e-6: 11.3% unpolished, 8.2% std,
-# 2.7% tuned, 2.8% seed.
-VARIANTS = {"e_l_6pt_unpolished": (-8, 0.2), "e_l_6pt_std": (-12, 0.1), "e_l_6pt_tuned": (-12, 0.1),
-            "e_l_6pt_seed": (-12, 0.1)}
 
 
 def test_noise_free_accuracy():
     # 2 x 1000 instances (seeds 11, 12): median -14.2, 0.4% / 0.8% above 1e-6;
     # E distance 99th percentile < 1e-12.
     checks.check_noise_free_accuracy(CASE)
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_variants_find_the_solution(variant):
-    checks.check_variant(variant, *VARIANTS[variant])
 
 
 @pytest.mark.parametrize("lam", [-0.3, 0.0])
@@ -55,9 +46,8 @@ def test_contract_and_batch_agree():
 
 
 @pytest.mark.parametrize("kind", checks.NEAR_DEGENERATE)
-@pytest.mark.parametrize("name", [CASE.name, *VARIANTS])
-def test_near_degenerate_input_returns_finite(name, kind):
-    checks.check_near_degenerate_finite(name, kind)
+def test_near_degenerate_input_returns_finite(kind):
+    checks.check_near_degenerate_finite(CASE.name, kind)
 
 
 def test_quotient_dimension_is_52_over_zp():

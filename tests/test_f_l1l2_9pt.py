@@ -1,7 +1,10 @@
-"""f_l1l2_9pt (seed §4.1) and its benchmark variants _small and _std.
+"""f_l1l2_9pt (seed §4.1).
 
 Instances: synthetic.minimal_instances (neither camera fixates the cube
 centre, so F33 ≠ 0 and the seed's chart F33 = 1 holds the true solution).
+Its benchmark-only variants _small and _std are not in the default build; CI
+builds them (RADIALINIT_BENCHMARK_VARIANTS=ON) and checks them in C++
+(cpp/tests/test_variants.cpp, the bounds these tests had).
 """
 
 from __future__ import annotations
@@ -12,9 +15,6 @@ import pytest
 from radialinit import solvers, synthetic
 from solver_metrics import closest_errors, quantiles
 
-VARIANTS = ["f_l1l2_9pt", "f_l1l2_9pt_small", "f_l1l2_9pt_std"]
-
-
 def errors(name, x1s, x2s, gts):
     return closest_errors(*solvers.batch(name, x1s, x2s), gts)
 
@@ -24,13 +24,12 @@ def wide_range():
     return synthetic.minimal_instances(9, 600, lambda1=(-0.8, 0.1), lambda2=(-0.8, 0.1), seed=1)
 
 
-@pytest.mark.parametrize("name", VARIANTS)
-def test_noise_free_accuracy(name, wide_range):
-    err = errors(name, *wide_range)
+def test_noise_free_accuracy(wide_range):
+    err = errors("f_l1l2_9pt", *wide_range)
     q = quantiles(err.log10_lambda)
     fail = np.mean(err.log10_lambda > -6)
     assert q["median"] <= -10, q
-    assert fail < (0.01 if name == "f_l1l2_9pt" else 0.2), fail
+    assert fail < 0.01, fail
     assert np.median(err.matrix) < 1e-9
 
 
@@ -64,11 +63,10 @@ def test_contract_and_batch_agree(wide_range):
             assert np.allclose(s.F, mats[b, k]) and np.allclose([s.lambda1, s.lambda2], lams[b, k])
 
 
-@pytest.mark.parametrize("name", VARIANTS)
-def test_degenerate_input_returns_finite(name):
+def test_degenerate_input_returns_finite():
     rng = np.random.default_rng(4)
     cases = [np.zeros((9, 2)), np.ones((9, 2)), np.repeat(rng.random((1, 2)), 9, axis=0),
              np.c_[np.linspace(-1, 1, 9), np.zeros(9)]]
     for x in cases:
-        for s in getattr(solvers, name)(x, rng.random((9, 2))) + getattr(solvers, name)(x, x):
+        for s in solvers.f_l1l2_9pt(x, rng.random((9, 2))) + solvers.f_l1l2_9pt(x, x):
             assert np.isfinite(s.F).all() and np.isfinite([s.lambda1, s.lambda2]).all()

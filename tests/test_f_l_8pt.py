@@ -1,7 +1,8 @@
-"""f_l_8pt (Kukelova & Pajdla, CVPR 2007): F + λ with det F = 0 from 8 points,
-and its benchmark variants. The checks and the instances are in
-single_lambda_checks.py; measured values (noise-free, off-axis instances) are
-in the comments."""
+"""f_l_8pt (Kukelova & Pajdla, CVPR 2007): F + λ with det F = 0 from 8 points.
+The checks and the instances are in single_lambda_checks.py; measured values
+(noise-free, off-axis instances) are in the comments. Its benchmark-only
+variants are checked in C++ (cpp/tests/test_variants.cpp, in CI's build with
+RADIALINIT_BENCHMARK_VARIANTS=ON)."""
 
 from __future__ import annotations
 
@@ -18,20 +19,12 @@ from templategen import template, zp  # noqa: E402
 from templategen.problems import f_l_8pt as problem  # noqa: E402
 
 CASE = checks.Case("f_l_8pt", median_max=-10, noise_max=0.4)
-# (median bound, failure bound); measured on the first 600 instances: median -10.0
-# (unpolished), -13.9 (std); above 1e-6: 5.8% unpolished, 1.7% std.
-VARIANTS = {"f_l_8pt_unpolished": (-9, 0.12), "f_l_8pt_std": (-12, 0.04)}
 
 
 def test_noise_free_accuracy():
     # 2 x 1000 instances (seeds 11, 12): median -13.9, 0.7% / 0.3% above 1e-6;
     # F distance 99th percentile < 1e-11.
     checks.check_noise_free_accuracy(CASE)
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_variants_find_the_solution(variant):
-    checks.check_variant(variant, *VARIANTS[variant])
 
 
 @pytest.mark.parametrize("lam", [-0.3, 0.0])
@@ -54,9 +47,8 @@ def test_contract_and_batch_agree():
 
 
 @pytest.mark.parametrize("kind", checks.NEAR_DEGENERATE)
-@pytest.mark.parametrize("name", [CASE.name, *VARIANTS])
-def test_near_degenerate_input_returns_finite(name, kind):
-    checks.check_near_degenerate_finite(name, kind)
+def test_near_degenerate_input_returns_finite(kind):
+    checks.check_near_degenerate_finite(CASE.name, kind)
 
 
 def test_quotient_dimension_is_16_over_zp():

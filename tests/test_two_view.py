@@ -59,11 +59,17 @@ def test_f_l1l2_ransac_recovers_model(two_lambda_problem, solver):
     assert res.normalization1 == p.normalization
 
 
-def test_default_solver_follows_the_table(two_lambda_problem):
+def test_default_solver_follows_the_table(two_lambda_problem, one_lambda_problem):
+    """The defaults are the fastest solvers at equal accuracy (scripts/bench_estimators.py):
+    the 12-point GEP for f_l1l2, Fitzgibbon's 9-point QEP for f_l."""
     p = two_lambda_problem
     res = estimate_two_view(p.x1_px, p.x2_px, SIZE, max_iterations=200)
-    expected = "f_l1l2_9pt" if "f_l1l2_9pt" in SOLVERS else "f_l1l2_12pt"
-    assert res.solver == expected
+    assert res.solver == "f_l1l2_12pt" and res.model == "f_l1l2"
+    assert abs(res.lambda1 + 0.2) < 0.01 and abs(res.lambda2 + 0.3) < 0.01
+    p = one_lambda_problem
+    res = estimate_two_view(p.x1_px, p.x2_px, SIZE, model="f_l")
+    assert res.solver == "f_l_9pt" and abs(res.lambda1 + 0.3) < 0.01
+    assert estimate_two_view(p.x1_px, p.x2_px, SIZE, model="e_l", focal1=p.focal, max_iterations=100).solver == "e_l_6pt"
 
 
 @pytest.mark.parametrize("solver", ["f_l_8pt", "f_l_9pt"])

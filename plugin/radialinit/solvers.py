@@ -1,8 +1,14 @@
-"""Typed re-exports of the C++ solvers (names and contract: CONVENTIONS.md).
+"""Typed re-exports of the C++ solvers.
 
 Each solver takes ``x1, x2`` as (N, 2) float64 arrays — normalized
 coordinates for the F solvers, calibrated coordinates for the E solver — and
 returns a list of every real solution it finds, finite and unfiltered.
+
+:data:`SOLVERS` is the table of this build. The default build has the public
+solvers only; the benchmark-only variants (names ending in ``_std``, ``_seed``,
+``_tuned``, ``_small``, ``_unpolished``) are compiled in with the CMake option
+``RADIALINIT_BENCHMARK_VARIANTS=ON`` (:data:`VARIANTS_BUILD_HINT`), and
+:func:`require` fails with that hint when a script asks for one that is missing.
 """
 
 from __future__ import annotations
@@ -55,6 +61,39 @@ class SolverSpec:
 
 SOLVERS: dict[str, SolverSpec] = {row[0]: SolverSpec(*row) for row in _core.SOLVER_TABLE}
 
+#: Name suffixes of the benchmark-only solver variants.
+BENCHMARK_VARIANT_SUFFIXES = ("_std", "_seed", "_tuned", "_small", "_unpolished")
+#: Whether this build has them (CMake option RADIALINIT_BENCHMARK_VARIANTS).
+BENCHMARK_VARIANTS_BUILT: bool = bool(getattr(_core, "BENCHMARK_VARIANTS", False))
+#: How to build them.
+VARIANTS_BUILD_HINT = (
+    "the benchmark-only solver variants are built only with the CMake option RADIALINIT_BENCHMARK_VARIANTS=ON: "
+    "pip install . -Ccmake.define.RADIALINIT_BENCHMARK_VARIANTS=ON, or in a CMake build dir "
+    "cmake -DRADIALINIT_BENCHMARK_VARIANTS=ON <build dir> && cmake --build <build dir>"
+)
+
+
+def is_benchmark_variant(name: str) -> bool:
+    """Whether `name` names a benchmark-only variant (built or not)."""
+    return isinstance(name, str) and name.endswith(BENCHMARK_VARIANT_SUFFIXES)
+
+
+def _unknown(names) -> str:
+    what = f"unknown solver {names[0]!r}" if len(names) == 1 else f"unknown solvers {', '.join(map(repr, names))}"
+    msg = f"{what} (not in this build); known: {', '.join(SOLVERS)}"
+    if any(is_benchmark_variant(n) for n in names) and not BENCHMARK_VARIANTS_BUILT:
+        msg += f"; {VARIANTS_BUILD_HINT}"
+    return msg
+
+
+def require(names) -> None:
+    """Raise ValueError unless every solver of `names` is in this build; for a
+    missing benchmark variant the message says how to build it."""
+    names = list(names) if isinstance(names, (list, tuple, set, frozenset)) else [names]
+    missing = [n for n in names if not (isinstance(n, str) and n in SOLVERS)]
+    if missing:
+        raise ValueError(_unknown(missing))
+
 
 def _make(spec: SolverSpec):
     core = getattr(_core, spec.name)
@@ -71,12 +110,19 @@ def _make(spec: SolverSpec):
 def batch(name: str, x1s, x2s):
     """``(counts, matrices, lambdas)`` for many instances in one C++ call;
     x1s, x2s are (B, N, 2). Unused solution slots are NaN."""
-    if name not in SOLVERS:
-        raise ValueError(f"unknown solver {name!r}; known: {', '.join(SOLVERS)}")
+    require(name)
     return getattr(_core, name + "_batch")(x1s, x2s)
 
 
 for _spec in SOLVERS.values():
     globals()[_spec.name] = _make(_spec)
 
-__all__ = ["Solution", "SolverSpec", "SOLVERS", "batch", *SOLVERS]
+
+def __getattr__(name: str):
+    if is_benchmark_variant(name):
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}: {_unknown([name])}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = ["Solution", "SolverSpec", "SOLVERS", "BENCHMARK_VARIANT_SUFFIXES", "BENCHMARK_VARIANTS_BUILT",
+           "VARIANTS_BUILD_HINT", "is_benchmark_variant", "require", "batch", *SOLVERS]

@@ -32,10 +32,16 @@ __all__ = [
     "TwoViewResult", "estimate_two_view", "estimate_two_view_many", "focal_from_F", "essential_from_F", "MODELS",
 ]
 
-# model -> (preferred default solvers, essential, single_lambda)
+# model -> (default solvers, the first one built is used; essential; single_lambda).
+# The defaults are the fastest solvers at equal accuracy in scripts/bench_estimators.py
+# (README, "Robust estimators: every configuration"): on the seed's protocol (1000
+# matches, 20 % mismatches, sigma = tau = 1 px) f_l1l2_12pt takes 0.05x the time of
+# f_l1l2_9pt and f_l_9pt 0.4x that of f_l_8pt, for the same median |dlambda|; on the
+# rig capture's real pairs their median |dlambda| is within the sampling noise of the
+# Groebner solvers' (at 0.05-0.7x their time). Pass solver= for another.
 MODELS = {
-    "f_l1l2": (("f_l1l2_9pt", "f_l1l2_12pt"), False, False),
-    "f_l": (("f_l_8pt", "f_l_9pt"), False, True),
+    "f_l1l2": (("f_l1l2_12pt", "f_l1l2_9pt"), False, False),
+    "f_l": (("f_l_9pt", "f_l_8pt"), False, True),
     "e_l": (("e_l_6pt",), True, True),
 }
 METHODS = ("ransac", "kernel_voting")

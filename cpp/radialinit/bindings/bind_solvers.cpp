@@ -88,6 +88,8 @@ void bind_solvers(py::module_& m) {
                                 s.single_lambda));
   }
   m.attr("SOLVER_TABLE") = names;
+  // True in a build with -DRADIALINIT_BENCHMARK_VARIANTS=ON (the table then has the variants too).
+  m.attr("BENCHMARK_VARIANTS") = benchmark_variants_built();
 }
 
 }  // namespace radialinit

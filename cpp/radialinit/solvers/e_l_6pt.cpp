@@ -8,10 +8,13 @@
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/one_lambda_epipolar.h"
 #include "radialinit/solvers/solvers.h"
+#include "radialinit/solvers/variants.h"
 #include "radialinit/templates/e_l_6pt.h"
+#if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/e_l_6pt_seed.h"
 #include "radialinit/templates/e_l_6pt_std.h"
 #include "radialinit/templates/e_l_6pt_tuned.h"
+#endif
 
 namespace radialinit {
 
@@ -104,6 +107,8 @@ int e_l_6pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   return solve_with(solver, x1, x2, true, out);
 }
 
+#if RADIALINIT_BENCHMARK_VARIANTS
+
 int e_l_6pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
   return solve_with(solver, x1, x2, false, out);
@@ -123,5 +128,7 @@ int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::e_l_6pt_seed::data(), space());
   return solve_with(solver, x1, x2, true, out);
 }
+
+#endif  // RADIALINIT_BENCHMARK_VARIANTS
 
 }  // namespace radialinit

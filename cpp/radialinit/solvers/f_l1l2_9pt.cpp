@@ -7,9 +7,12 @@
 #include "radialinit/poly/elimination_template.h"
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/solvers.h"
+#include "radialinit/solvers/variants.h"
 #include "radialinit/templates/f_l1l2_9pt.h"
+#if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/f_l1l2_9pt_small.h"
 #include "radialinit/templates/f_l1l2_9pt_std.h"
+#endif
 
 namespace radialinit {
 
@@ -104,6 +107,8 @@ int f_l1l2_9pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   return solve_with(solver, x1, x2, out);
 }
 
+#if RADIALINIT_BENCHMARK_VARIANTS
+
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_std::data(), space());
   return solve_with(solver, x1, x2, out);
@@ -113,5 +118,7 @@ int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out)
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_small::data(), space());
   return solve_with(solver, x1, x2, out);
 }
+
+#endif  // RADIALINIT_BENCHMARK_VARIANTS
 
 }  // namespace radialinit

@@ -8,8 +8,11 @@
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/one_lambda_epipolar.h"
 #include "radialinit/solvers/solvers.h"
+#include "radialinit/solvers/variants.h"
 #include "radialinit/templates/f_l_8pt.h"
+#if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/f_l_8pt_std.h"
+#endif
 
 namespace radialinit {
 
@@ -80,6 +83,8 @@ int f_l_8pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   return solve_with(solver, x1, x2, true, out);
 }
 
+#if RADIALINIT_BENCHMARK_VARIANTS
+
 int f_l_8pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
   return solve_with(solver, x1, x2, false, out);
@@ -89,5 +94,7 @@ int f_l_8pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l_8pt_std::data(), space());
   return solve_with(solver, x1, x2, true, out);
 }
+
+#endif  // RADIALINIT_BENCHMARK_VARIANTS
 
 }  // namespace radialinit

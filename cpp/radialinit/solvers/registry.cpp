@@ -3,18 +3,21 @@
 #include <stdexcept>
 
 #include "radialinit/solvers/solvers.h"
+#include "radialinit/solvers/variants.h"
 
 namespace radialinit {
 
 const std::vector<SolverInfo>& solver_table() {
+  // {name, num_points, least_squares, max_solutions, essential, single_lambda, fn, doc}
   static const std::vector<SolverInfo> table = {
-      // {name, num_points, least_squares, max_solutions, essential, single_lambda, fn, doc}
       {"f_l1l2_9pt", 9, false, 24, false, false, f_l1l2_9pt,
        "F + lambda1 + lambda2, minimal 9-point Groebner-basis solver (seed 4.1): seed template, basis selection, F33 = 1"},
+#if RADIALINIT_BENCHMARK_VARIANTS
       {"f_l1l2_9pt_small", 9, false, 24, false, false, f_l1l2_9pt_small,
        "f_l1l2_9pt on a reduced template (greedy row removal), basis selection; for benchmarking"},
       {"f_l1l2_9pt_std", 9, false, 24, false, false, f_l1l2_9pt_std,
        "f_l1l2_9pt on a reduced template with a fixed (standard) basis; for benchmarking"},
+#endif
       {"f_l1l2_16pt", 16, true, 1, false, false, f_l1l2_16pt,
        "F, lambda1, lambda2 from >= 16 points, linear least squares (seed 6.1.3 (iv))."},
       {"f_l1l2_12pt", 12, true, 4, false, false, f_l1l2_12pt,
@@ -25,6 +28,7 @@ const std::vector<SolverInfo>& solver_table() {
        "from more points, its least-squares minimum of the algebraic error."},
       {"e_l_6pt", 6, false, 52, true, true, e_l_6pt,
        "E + lambda, minimal 6-point Groebner-basis solver (seed 4.2) on calibrated coordinates: reduced template, basis selection, polished roots"},
+#if RADIALINIT_BENCHMARK_VARIANTS
       {"e_l_6pt_unpolished", 6, false, 52, true, true, e_l_6pt_unpolished,
        "e_l_6pt without the final Gauss-Newton polishing of each solution; for benchmarking"},
       {"e_l_6pt_std", 6, false, 52, true, true, e_l_6pt_std,
@@ -33,14 +37,27 @@ const std::vector<SolverInfo>& solver_table() {
        "e_l_6pt on the seed's fine-tuned template (4.2.2), basis selection; for benchmarking"},
       {"e_l_6pt_seed", 6, false, 52, true, true, e_l_6pt_seed,
        "e_l_6pt on the seed's degree-8 template (4.2.2), basis selection; for benchmarking"},
+#endif
       {"f_l_8pt", 8, false, 16, false, true, f_l_8pt,
        "F + lambda with det F = 0, minimal 8-point Groebner-basis solver (Kukelova & Pajdla 2007): reduced template, basis selection, polished roots"},
+#if RADIALINIT_BENCHMARK_VARIANTS
       {"f_l_8pt_unpolished", 8, false, 16, false, true, f_l_8pt_unpolished,
        "f_l_8pt without the final Gauss-Newton polishing of each solution; for benchmarking"},
       {"f_l_8pt_std", 8, false, 16, false, true, f_l_8pt_std,
        "f_l_8pt with a fixed (standard) basis instead of basis selection; for benchmarking"},
+#endif
   };
   return table;
+}
+
+bool benchmark_variants_built() { return RADIALINIT_BENCHMARK_VARIANTS != 0; }
+
+bool is_benchmark_variant(const std::string& name) {
+  for (const char* suffix : {"_std", "_seed", "_tuned", "_small", "_unpolished"}) {
+    const std::string s(suffix);
+    if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) return true;
+  }
+  return false;
 }
 
 const SolverInfo& find_solver(const std::string& name) {
@@ -48,7 +65,10 @@ const SolverInfo& find_solver(const std::string& name) {
     if (s.name == name) return s;
   std::string known;
   for (const SolverInfo& s : solver_table()) known += (known.empty() ? "" : ", ") + s.name;
-  throw std::invalid_argument("unknown solver '" + name + "' (known: " + known + ")");
+  std::string hint;
+  if (is_benchmark_variant(name) && !benchmark_variants_built())
+    hint = "; benchmark variants are built only with the CMake option RADIALINIT_BENCHMARK_VARIANTS=ON";
+  throw std::invalid_argument("unknown solver '" + name + "' (known: " + known + ")" + hint);
 }
 
 }  // namespace radialinit

@@ -12,7 +12,7 @@ namespace radialinit {
 using SolverFn = int (*)(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
 struct SolverInfo {
-  std::string name;     // as in CONVENTIONS.md, e.g. "f_l1l2_9pt"
+  std::string name;     // e.g. "f_l1l2_9pt"
   int num_points;       // sample size (minimal number for least-squares solvers)
   bool least_squares;   // accepts more than num_points correspondences
   int max_solutions;    // upper bound on the number of returned solutions
@@ -22,7 +22,16 @@ struct SolverInfo {
   std::string doc;
 };
 
+// Every solver of this build: the public ones, and the benchmark-only variants when
+// built with -DRADIALINIT_BENCHMARK_VARIANTS=ON.
 const std::vector<SolverInfo>& solver_table();
 const SolverInfo& find_solver(const std::string& name);  // throws std::invalid_argument
+
+// Whether this build has the benchmark-only variants (CMake option
+// RADIALINIT_BENCHMARK_VARIANTS; solvers/variants.h).
+bool benchmark_variants_built();
+// Whether `name` is a benchmark-only variant's name (suffix _std, _seed, _tuned,
+// _small or _unpolished), built or not.
+bool is_benchmark_variant(const std::string& name);
 
 }  // namespace radialinit

@@ -1,0 +1,29 @@
+// The benchmark-only solver variants, compiled only with the CMake option
+// -DRADIALINIT_BENCHMARK_VARIANTS=ON (then also listed in solver_table()); each is
+// defined beside its solver in solvers/<solver>.cpp. Kept out of solvers.h so that
+// switching the option recompiles only the files that define or list them.
+#pragma once
+
+#include "radialinit/config.h"
+#include "radialinit/types.h"
+
+namespace radialinit {
+
+#if RADIALINIT_BENCHMARK_VARIANTS
+// f_l1l2_9pt variants: _small: reduced template; _std: reduced, fixed basis.
+int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out);
+
+// e_l_6pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed
+// basis; _tuned, _seed: the seed's templates (4.2.2).
+int e_l_6pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int e_l_6pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int e_l_6pt_tuned(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out);
+
+// f_l_8pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed basis.
+int f_l_8pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l_8pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
+#endif
+
+}  // namespace radialinit
