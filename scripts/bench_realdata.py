@@ -19,7 +19,7 @@ they are (``boofcv_theta_fisheye``: its 18 verified group-A images, linked into
 a temporary folder); nothing is copied into the project.
 
     python scripts/bench_realdata.py [--threads 2] [--sets boofcv babelcalib] [--seed 0]
-        [--refine-principal-point] [--json out.json]
+        [--refine-principal-point | --no-refine-principal-point] [--json out.json]
 """
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ def ray_errors(true_cam, est_rays_fn, width, height, max_theta_deg) -> dict:
     return {"ray_angle_error_deg_mean": float(err.mean()), "ray_angle_error_deg_median": float(np.median(err))}
 
 
-def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, refine_pp: bool = False) -> dict:
+def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, refine_pp: bool | None = None) -> dict:
     lens = _lens()
     spec = SETS[key]
     base = REALDATA / spec["dir"]
@@ -156,8 +156,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--sets", nargs="*", choices=sorted(SETS), default=sorted(SETS))
     parser.add_argument("--max-theta", type=float, default=90.0, help="largest true ray angle evaluated (deg)")
-    parser.add_argument("--refine-principal-point", action="store_true",
-                        help="free the principal points without an image circle (radialinit's option)")
+    parser.add_argument("--refine-principal-point", action=argparse.BooleanOptionalAction, default=None,
+                        help="radialinit's option: free the principal points without an image circle always, "
+                             "never (--no-...), or by default when the data asks for it")
     parser.add_argument("--keep", type=Path, help="keep the outputs here")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     args = parser.parse_args()

@@ -75,3 +75,35 @@ def test_principal_point_is_refined_only_where_asked(room_model):
     assert held == {}
     cam = freed.camera(1)
     assert abs(cam.principal_point_x - 320.0) < 1.5 and abs(cam.principal_point_y - 240.0) < 1.5
+
+
+def test_a_principal_point_off_by_7_px_is_freed_by_the_data(room_model):
+    model, cache, po = room_model
+    start = copy.deepcopy(model)
+    start.camera(1).params = [300.0, 326.0, 244.0, -0.36]  # 7 px off the true (320, 240)
+    refined, held, decision = mapping.refine_choosing_principal_points(start, cache, po, [1])
+    assert held == {} and decision["freed"] == [1]
+    assert decision["shift_sigmas"]["1"] >= mapping.MIN_PRINCIPAL_POINT_SIGMAS
+    assert decision["gain"] >= mapping.MIN_PRINCIPAL_POINT_GAIN
+    cam = refined.camera(1)
+    assert abs(cam.principal_point_x - 320.0) < 1.5 and abs(cam.principal_point_y - 240.0) < 1.5
+
+
+def test_a_right_principal_point_stays_held(room_model):
+    model, cache, po = room_model
+    refined, _, decision = mapping.refine_choosing_principal_points(copy.deepcopy(model), cache, po, [1])
+    assert decision["freed"] == []
+    assert decision["shift_sigmas"]["1"] < mapping.MIN_PRINCIPAL_POINT_SIGMAS
+    assert (refined.camera(1).principal_point_x, refined.camera(1).principal_point_y) == (320.0, 240.0)
+
+
+def test_shifts_in_sigmas_grow_with_the_shift(room_model):
+    model, _, _ = room_model
+    moved = copy.deepcopy(model)
+    moved.camera(1).principal_point_x += 5.0
+    near, same = copy.deepcopy(model), copy.deepcopy(model)
+    near.camera(1).principal_point_x += 0.5
+    s_same = mapping.principal_point_shifts_in_sigmas(model, same, [1], THREADS)[1]
+    s_moved = mapping.principal_point_shifts_in_sigmas(model, moved, [1], THREADS)[1]
+    s_near = mapping.principal_point_shifts_in_sigmas(model, near, [1], THREADS)[1]
+    assert s_same == 0.0 and 0.0 < s_near < s_moved

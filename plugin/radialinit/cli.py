@@ -43,10 +43,11 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads", type=int, default=-1, metavar="N",
                    help="number of threads (default: all cores)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
-    p.add_argument("--refine-principal-point", action="store_true",
-                   help="our start: also free, in the final refinement, the principal point of every camera "
-                        "whose image circle did not give it (it stays at the image centre otherwise); "
-                        "the COLMAP baselines: refine it in bundle adjustment")
+    p.add_argument("--refine-principal-point", action=argparse.BooleanOptionalAction, default=None,
+                   help="our start, for every camera whose image circle did not give its principal point: "
+                        "always free it in the final refinement (--refine-principal-point) or never "
+                        "(--no-refine-principal-point); by default it is freed and kept only if that lowers "
+                        "the mean reprojection error by 1 %%")
     p.add_argument("--overwrite", action="store_true",
                    help="replace an earlier run in OUTPUT_DIR (refused otherwise; a folder marked INCOMPLETE "
                         "by an interrupted run is always replaced)")

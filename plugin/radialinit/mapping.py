@@ -24,11 +24,22 @@ from radialinit.database import open_database
 log = logging.getLogger(__name__)
 
 __all__ = ["pipeline_options", "continue_mapping", "colmap_mapping", "refine_globally", "refine_with_guard",
-           "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE", "MAX_PRINCIPAL_POINT_CHANGE"]
+           "refine_choosing_principal_points", "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE",
+           "MAX_PRINCIPAL_POINT_CHANGE", "MIN_PRINCIPAL_POINT_SIGMAS", "MIN_PRINCIPAL_POINT_GAIN",
+           "principal_point_shifts_in_sigmas"]
 
 MAX_FOCAL_CHANGE = 0.25  # relative
 MAX_LAMBDA_CHANGE = 0.5  # normalized units
 MAX_PRINCIPAL_POINT_CHANGE = 0.05  # of max(width, height)
+# A freed principal point is kept only where it moved further than its uncertainty allows
+# (MIN_PRINCIPAL_POINT_SIGMAS, Mahalanobis distance under the bundle adjustment's covariance)
+# and the mean reprojection error drops by MIN_PRINCIPAL_POINT_GAIN. Measured (shift in sigmas,
+# gain): the real 180 deg set, principal point 8 px off the centre: 26, 2.0 % (ray error
+# 1.41 -> 0.45 deg). Held, rightly: the rendered courtyard (true point at the centre) 2.0, 0.07 %
+# (freed it absorbs the division model's misfit, 0.08 -> 0.20 deg); three courtyard images
+# 2.2, 3.4 % (freed it wanders 9 px off, 2.1 deg); room_division 0.4.
+MIN_PRINCIPAL_POINT_SIGMAS = 3.0
+MIN_PRINCIPAL_POINT_GAIN = 0.01
 
 
 def pipeline_options(num_threads: int, seed: int, image_dir, cameras=(), refine_intrinsics: bool = True,
@@ -149,6 +160,65 @@ def refine_with_guard(reconstruction, cache, options: pycolmap.IncrementalPipeli
         log.warning("camera %d: bundle adjustment moved it too far (%s); keeping the calibrated camera", cid, why)
     return _refined(reconstruction, cache, options, held, set(free_principal_points) - set(held),
                     max_refinements), held
+
+
+def refine_choosing_principal_points(reconstruction, cache, options: pycolmap.IncrementalPipelineOptions,
+                                     candidates, max_refinements: int = 10):
+    """:func:`refine_with_guard` with the principal points of ``candidates``
+    (camera ids) held, and freed where the data determines them: a freed
+    point is kept only if it moved at least ``MIN_PRINCIPAL_POINT_SIGMAS``
+    standard deviations (bundle-adjustment covariance) and the freed model's
+    mean reprojection error is ``MIN_PRINCIPAL_POINT_GAIN`` lower. Returns
+    ``(reconstruction, held, decision)``; ``decision`` holds the shifts in
+    sigmas, the errors, the gain and the cameras freed."""
+    fixed, held_fixed = refine_with_guard(reconstruction, cache, options, (), max_refinements)
+    decision = {"candidates": [int(c) for c in candidates], "freed": []}
+    if not candidates:
+        return fixed, held_fixed, decision
+    free, held_free = refine_with_guard(reconstruction, cache, options, candidates, max_refinements)
+    sigmas = principal_point_shifts_in_sigmas(fixed, free, candidates, options.num_threads)
+    significant = [c for c in candidates if sigmas.get(c, 0.0) >= MIN_PRINCIPAL_POINT_SIGMAS]
+    if significant and set(significant) != set(candidates):
+        free, held_free = refine_with_guard(reconstruction, cache, options, significant, max_refinements)
+    e_fixed, e_free = fixed.compute_mean_reprojection_error(), free.compute_mean_reprojection_error()
+    gain = 1.0 - e_free / e_fixed if e_fixed > 0 else 0.0
+    freed = significant if significant and gain >= MIN_PRINCIPAL_POINT_GAIN else []
+    decision.update(freed=[int(c) for c in freed], shift_sigmas={str(c): v for c, v in sigmas.items()},
+                    gain=float(gain), mean_reprojection_error_px={"held": float(e_fixed), "freed": float(e_free)})
+    log.info("principal points freed for camera(s) %s: shifts %s sigmas, mean reprojection error %.4f -> %.4f px "
+             "(%.2f %%): %s", ", ".join(map(str, candidates)), ", ".join(f"{v:.1f}" for v in sigmas.values()),
+             e_fixed, e_free, 100.0 * gain, f"kept for {freed}" if freed else "held")
+    return (free, held_free, decision) if freed else (fixed, held_fixed, decision)
+
+
+def principal_point_shifts_in_sigmas(before, after, camera_ids, num_threads: int = -1) -> dict:
+    """Per camera of ``camera_ids``: how far its principal point moved from
+    ``before`` to ``after``, in standard deviations (Mahalanobis distance)
+    under the covariance of a bundle adjustment of ``after`` with every
+    intrinsic free; a camera whose covariance cannot be estimated moved 0."""
+    rec = copy.deepcopy(after)
+    ba = pycolmap.BundleAdjustmentOptions(refine_focal_length=True, refine_principal_point=True,
+                                          refine_extra_params=True, print_summary=False)
+    ba.ceres.solver_options.num_threads = num_threads
+    config = pycolmap.BundleAdjustmentConfig()
+    for image_id in rec.reg_image_ids():
+        config.add_image(image_id)
+    config.fix_gauge(pycolmap.BundleAdjustmentGauge.TWO_CAMS_FROM_WORLD)
+    adjuster = pycolmap.create_default_ceres_bundle_adjuster(ba, config, rec)
+    adjuster.solve()
+    cov = pycolmap.estimate_ba_covariance(pycolmap.BACovarianceOptions(), rec, adjuster)
+    out = {}
+    for cid in camera_ids:
+        cam = rec.camera(cid)
+        C = None if cov is None else cov.get_other_params_cov(cam.params)
+        idx = list(cam.principal_point_idxs())
+        d = np.array([after.camera(cid).params[i] - before.camera(cid).params[i] for i in idx])
+        try:
+            m = float(np.sqrt(d @ np.linalg.solve(np.asarray(C)[np.ix_(idx, idx)], d)))
+        except (TypeError, ValueError, IndexError, np.linalg.LinAlgError):
+            m = 0.0
+        out[int(cid)] = m if np.isfinite(m) else 0.0
+    return out
 
 
 def _refined(reconstruction, cache, options, constant_cameras, free_principal_points: set,

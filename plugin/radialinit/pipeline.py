@@ -30,7 +30,8 @@ from radialinit.calibrate import CalibrationOptions, calibrate_cameras, summed_p
 from radialinit.database import (CAMERA_MODES, prepare_database, reverify_pairs, set_camera_model, some_names,
                                  usable_images, write_cameras)
 from radialinit.errors import ReconstructionError
-from radialinit.mapping import colmap_mapping, continue_mapping, pipeline_options, refine_with_guard
+from radialinit.mapping import (colmap_mapping, continue_mapping, pipeline_options,
+                               refine_choosing_principal_points, refine_with_guard)
 from radialinit.outputs import MethodResult, check_output_dir, staged_output, write_result
 from radialinit.start import choose_initial_pair, seed_reconstruction
 
@@ -63,10 +64,13 @@ class ReconstructOptions:
         The two-view inlier threshold of the calibration, in distorted pixels.
     min_pair_inliers : int
         The verified inliers the initial pair needs.
-    refine_principal_point : bool
-        Our start: also free, in the final refinement, the principal point of
-        every camera whose image circle did not give it (at the image centre
-        otherwise). The baselines: refine it in their bundle adjustments.
+    refine_principal_point : bool or None
+        Our start, for every camera whose image circle did not give its
+        principal point (at the image centre otherwise): ``None`` (default)
+        frees it in the final refinement and keeps it only if that lowers the
+        mean reprojection error by ``mapping.MIN_PRINCIPAL_POINT_GAIN`` (1 %);
+        ``True`` always frees it, ``False`` never. The baselines keep
+        COLMAP's default (held).
     show_progress : bool
         Progress bars.
     overwrite : bool
@@ -88,7 +92,7 @@ class ReconstructOptions:
     seed: int = 0
     threshold_px: float = 2.0
     min_pair_inliers: int = 100
-    refine_principal_point: bool = False
+    refine_principal_point: bool | None = None
     show_progress: bool = True
     overwrite: bool = False
     skip_unreadable: bool = False
@@ -109,7 +113,10 @@ class ReconstructOptions:
         check_positive(self.threshold_px, "threshold_px")
         if not isinstance(self.min_pair_inliers, int) or self.min_pair_inliers < 8:
             raise ValueError(f"min_pair_inliers must be an integer >= 8, got {self.min_pair_inliers!r}")
-        for name in ("refine_principal_point", "show_progress", "overwrite", "skip_unreadable",
+        if self.refine_principal_point not in (None, True, False):
+            raise ValueError(f"refine_principal_point must be None (automatic), True or False, "
+                             f"got {self.refine_principal_point!r}")
+        for name in ("show_progress", "overwrite", "skip_unreadable",
                      "modify_input_database"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
@@ -219,16 +226,31 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
         return _fallback(database, image_dir, opts, info, "mapping from our initial pair registered nothing"), \
             info, votes
     po_free = pipeline_options(opts.num_threads, opts.seed, image_dir, cams, refine_intrinsics=True)
-    # Asked for, the principal points are freed where no image circle gave them: on the real
-    # 180° set it recovers an 8 px offset (ray error 2.0° -> 1.2°); on the rendered scenes, whose
-    # principal point is the image centre, it trades against the lens's misfit (0.09° -> 0.21°).
-    free_pp = [cid for cid, cal in calib.items()
-               if opts.refine_principal_point and cal.principal_point_source != "image circle"]
-    with _step("global refinement, intrinsics freed", timings):
-        refined = [refine_with_guard(rec, cache, po_free, free_pp) for rec in models]
+    refined = _refine(models, cache, po_free, calib, opts.refine_principal_point, info, timings)
     info["cameras_kept_calibrated"] = {str(c): why for _, kept in refined for c, why in kept.items()}
     info["fallback"] = None
     return [rec for rec, _ in refined], info, votes
+
+
+def _refine(models, cache, options, calib: dict, refine_principal_point, info: dict, timings: dict) -> list:
+    """The guarded global refinement of every model, with the principal points
+    that no image circle gave freed, held or chosen by the data
+    (``refine_principal_point`` True, False or None)."""
+    candidates = [int(cid) for cid, cal in calib.items() if cal.principal_point_source != "image circle"]
+    out, decisions = [], []
+    with _step("global refinement, intrinsics freed", timings):
+        for rec in models:
+            if refine_principal_point is None:
+                rec, held, decision = refine_choosing_principal_points(rec, cache, options, candidates)
+            else:
+                free = candidates if refine_principal_point else []
+                rec, held = refine_with_guard(rec, cache, options, free)
+                decision = {"candidates": candidates, "freed": free}
+            out.append((rec, held))
+            decisions.append(decision)
+    info["principal_point_refinement"] = {"mode": {None: "auto", True: "always", False: "never"}[refine_principal_point],
+                                          **decisions[0]}
+    return out
 
 
 def _held_mapping(database, image_dir, opts: ReconstructOptions, cameras, cancellation_token=None):
