@@ -135,6 +135,9 @@ def test_compare_writes_the_report(short_run, tmp_path):
     assert set(report["methods"]) == {"radial", "colmap", "colmap-division"}
     ours = report["methods"]["radial"]
     assert ours["ray_angle_error_deg_mean"] < 0.3 and ours["num_registered_images"] == 3
+    # three views do not determine the principal point: freed, it wanders 9 px off (2.1 deg)
+    pp = json.loads((out / "radial" / "summary.json").read_text())["init"]["principal_point_refinement"]
+    assert pp["mode"] == "auto" and pp["candidates"] == [1] and pp["freed"] == []
     page = (out / "report.html").read_text()
     assert "<table>" in page and page.count("data:image/png;base64,") == 3
     for name in report["methods"]:
