@@ -10,10 +10,11 @@ all three.
 
 from radialinit import division, solvers, synthetic
 from radialinit.api import incremental_mapping
+from radialinit.database import FeatureOptions
 from radialinit.errors import ReconstructionError
 from radialinit.pipeline import ReconstructOptions, compare, reconstruct
 from radialinit.two_view import TwoViewResult, estimate_two_view, focal_from_F
 
 __all__ = ["division", "solvers", "synthetic", "TwoViewResult", "estimate_two_view", "focal_from_F",
-           "incremental_mapping", "ReconstructOptions", "ReconstructionError", "reconstruct", "compare"]
+           "incremental_mapping", "ReconstructOptions", "FeatureOptions", "ReconstructionError", "reconstruct", "compare"]
 __version__ = "0.1.0"

@@ -43,7 +43,8 @@ def incremental_mapping(database_path, image_path, output_path, options=None) ->
     unless ``options.modify_input_database`` is True. The database's cameras
     (how images share them) are kept: ``options.camera_mode`` does not apply
     here. Its features and matches are reused; images without features get
-    them, and a database without matches is matched exhaustively first.
+    them, and a database without matches is matched first (with
+    ``options.features.matcher``, exhaustive by default).
 
     Parameters
     ----------
@@ -59,8 +60,9 @@ def incremental_mapping(database_path, image_path, output_path, options=None) ->
         removes them.
     options : radialinit.ReconstructOptions, optional
         ``init``, ``focal_prior``, ``num_threads``, ``seed``, the thresholds,
-        ``show_progress``, ``overwrite``, ``skip_unreadable`` and
-        ``modify_input_database`` apply.
+        ``show_progress``, ``overwrite``, ``skip_unreadable``,
+        ``modify_input_database`` and ``features`` (for features and
+        matches the database lacks) apply.
 
     Returns
     -------
@@ -109,7 +111,8 @@ def incremental_mapping(database_path, image_path, output_path, options=None) ->
         else:
             work = Path(tmp) / "database.db"
             shutil.copyfile(database_path, work)
-        reuse_database(work, image_path, None, opts.num_threads, opts.seed)
+        reuse_database(work, image_path, None, opts.num_threads, opts.seed, features=opts.features,
+                       show_progress=opts.show_progress)
         result = map_database(work, image_path, opts)
     for p in old:
         shutil.rmtree(p)

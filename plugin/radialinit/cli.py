@@ -52,6 +52,27 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                         "by an interrupted run is always replaced)")
     p.add_argument("--skip-unreadable", action="store_true",
                    help="skip images that cannot be read, with a warning each, instead of stopping")
+    m = p.add_argument_group("features and matching", "SIFT extraction and pycolmap's matchers; a --database "
+                             "keeps its own features and matches")
+    m.add_argument("--matcher", choices=["exhaustive", "sequential", "vocabtree", "spatial"], default="exhaustive",
+                   help="which pairs are matched: every pair (default); each image with its next ones in the "
+                        "order of the image names (video; with --camera-mode per-folder, the frames of each "
+                        "folder in name order); the most similar images under a vocabulary tree (needs "
+                        "--vocab-tree); the nearest images by GPS / pose prior (needs position priors)")
+    m.add_argument("--sequential-overlap", type=int, metavar="N",
+                   help="--matcher sequential: match image i with i+1, i+2, i+4, ..., i+2^(N-1) "
+                        "(pycolmap's quadratic overlap; default N = 10, pycolmap's)")
+    m.add_argument("--loop-detection", action="store_true",
+                   help="--matcher sequential: also match every 10th image with its most similar images "
+                        "(needs --vocab-tree)")
+    m.add_argument("--vocab-tree", type=Path, metavar="PATH",
+                   help="a COLMAP vocabulary tree file, for --matcher vocabtree and --loop-detection")
+    m.add_argument("--gpu", action="store_true",
+                   help="extract and match on the GPU (needs a pycolmap built with CUDA; refused otherwise)")
+    m.add_argument("--max-image-size", type=int, metavar="PX",
+                   help="scale images down to at most PX pixels on their longer side for SIFT (default 3200)")
+    m.add_argument("--max-num-features", type=int, metavar="N",
+                   help="at most N SIFT features per image (default 8192)")
     loud = p.add_mutually_exclusive_group()
     loud.add_argument("--verbose", "-v", action="store_true", help="more messages, including COLMAP's own log")
     loud.add_argument("--quiet", "-q", action="store_true", help="warnings and errors only, no progress bars")
@@ -93,6 +114,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _features(args):
+    from radialinit.database import FeatureOptions
+
+    return FeatureOptions(matcher=args.matcher, sequential_overlap=args.sequential_overlap,
+                          loop_detection=args.loop_detection, vocab_tree=args.vocab_tree, gpu=args.gpu,
+                          max_image_size=args.max_image_size, max_num_features=args.max_num_features)
+
+
 def _options(args, init: str = "radial"):
     from radialinit.pipeline import ReconstructOptions
 
@@ -106,6 +135,7 @@ def _options(args, init: str = "radial"):
         show_progress=not args.quiet,
         overwrite=args.overwrite,
         skip_unreadable=args.skip_unreadable,
+        features=_features(args),
     )
 
 
@@ -204,6 +234,10 @@ def _validate(args) -> str | None:
         return f"--seed must be non-negative, got {args.seed}"
     if args.focal_prior is not None and not (args.focal_prior > 0 and args.focal_prior < float("inf")):
         return f"--focal-prior must be a positive number of pixels, got {args.focal_prior}"
+    try:
+        _features(args).check()
+    except ValueError as e:
+        return str(e)
     return None
 
 

@@ -16,9 +16,12 @@ Facts about pycolmap 4.2 this relies on:
 
 from __future__ import annotations
 
+import functools
 import logging
+import re
 import shutil
 import sqlite3
+import tempfile
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -30,6 +33,7 @@ import numpy as np
 import pycolmap
 
 from radialinit.errors import ReconstructionError
+from radialinit.progress import DatabaseBar
 
 log = logging.getLogger(__name__)
 
@@ -214,6 +218,279 @@ def _log_counts(database, phase: str, seconds: float) -> dict:
     return counts
 
 
+# ------------------------------------------------------- SIFT and matching
+
+MATCHERS = ("exhaustive", "sequential", "vocabtree", "spatial")
+_SEQUENTIAL = pycolmap.SequentialPairingOptions()
+_EXTRACTION = pycolmap.FeatureExtractionOptions()
+
+
+@functools.lru_cache(maxsize=8)
+def _vocab_tree_problem(path: str, mtime_ns: int, size: int) -> str | None:
+    """Why pycolmap cannot read the vocabulary tree ``path`` (None if it can),
+    once per version of the file. Read here, in the calling thread: the
+    matchers read it in a worker thread, where pycolmap's error aborts the
+    whole process."""
+    try:
+        pycolmap.VisualIndex.read(path)
+    except (ValueError, RuntimeError) as e:
+        return re.sub(r"^\[[^]]*\] ", "", " ".join(str(e).split()))  # without pycolmap's source location
+    return None
+
+
+def _positive_int_or_none(value, name: str) -> None:
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+
+
+@dataclass
+class FeatureOptions:
+    """SIFT extraction and matching of a run (pycolmap's extractors and
+    matchers; every field left at None keeps pycolmap's default).
+
+    Attributes
+    ----------
+    matcher : {"exhaustive", "sequential", "vocabtree", "spatial"}
+        Which pairs are matched: all of them (``pycolmap.match_exhaustive``,
+        the default); each image with its next ones in the order of the image
+        names (``match_sequential``, for video); each image with the images
+        most similar to it under a vocabulary tree (``match_vocabtree``,
+        needs ``vocab_tree``); each image with its neighbours by position
+        prior (``match_spatial``, needs GPS in the images' EXIF or pose
+        priors in the database).
+    sequential_overlap : int or None
+        ``matcher="sequential"``: how many later images each image is matched
+        with. pycolmap's default (10) pairs image i with i + 1, i + 2, i + 4,
+        …, i + 2^(overlap-1) (its ``quadratic_overlap``).
+    loop_detection : bool
+        ``matcher="sequential"``: also match every 10th image with its most
+        similar images under the vocabulary tree ``vocab_tree``.
+    vocab_tree : str or Path or None
+        A COLMAP vocabulary tree file (``matcher="vocabtree"`` or
+        ``loop_detection``).
+    gpu : bool
+        Extract and match on the GPU; needs a pycolmap built with CUDA
+        (``pycolmap.has_cuda``), refused otherwise.
+    max_image_size : int or None
+        Images are scaled down to at most this many pixels on their longer
+        side for SIFT (keypoints are given in the original pixels);
+        pycolmap's default 3200.
+    max_num_features : int or None
+        At most this many SIFT features per image; pycolmap's default 8192.
+    """
+
+    matcher: str = "exhaustive"
+    sequential_overlap: int | None = None
+    loop_detection: bool = False
+    vocab_tree: str | Path | None = None
+    gpu: bool = False
+    max_image_size: int | None = None
+    max_num_features: int | None = None
+
+    def check(self) -> "FeatureOptions":
+        """Validate every field; returns ``self``. Raises ValueError naming
+        the field and its command-line option."""
+        if self.matcher not in MATCHERS:
+            raise ValueError(f"matcher (--matcher) must be one of {', '.join(MATCHERS)}, got {self.matcher!r}")
+        _positive_int_or_none(self.sequential_overlap, "sequential_overlap (--sequential-overlap)")
+        _positive_int_or_none(self.max_image_size, "max_image_size (--max-image-size)")
+        _positive_int_or_none(self.max_num_features, "max_num_features (--max-num-features)")
+        for name in ("loop_detection", "gpu"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if self.matcher != "sequential" and (self.sequential_overlap is not None or self.loop_detection):
+            what = "sequential_overlap (--sequential-overlap)" if self.sequential_overlap is not None \
+                else "loop_detection (--loop-detection)"
+            raise ValueError(f"{what} applies to matcher 'sequential' only, not {self.matcher!r}")
+        needs_tree = self.matcher == "vocabtree" or self.loop_detection
+        if needs_tree and self.vocab_tree is None:
+            why = "matcher 'vocabtree'" if self.matcher == "vocabtree" else "loop_detection (--loop-detection)"
+            raise ValueError(f"{why} needs a vocabulary tree file: give vocab_tree (--vocab-tree PATH)")
+        if self.vocab_tree is not None:
+            if not needs_tree:
+                raise ValueError("vocab_tree (--vocab-tree) is used only by matcher 'vocabtree' and by "
+                                 "loop_detection (--loop-detection)")
+            if not Path(self.vocab_tree).is_file():
+                raise ValueError(f"vocab_tree (--vocab-tree) {self.vocab_tree} is not a file")
+            st = Path(self.vocab_tree).stat()
+            problem = _vocab_tree_problem(str(Path(self.vocab_tree).resolve()), st.st_mtime_ns, st.st_size)
+            if problem:
+                raise ValueError(f"vocab_tree (--vocab-tree) {self.vocab_tree} is not a vocabulary tree that "
+                                 f"pycolmap {pycolmap.__version__} can read: {problem}")
+        if self.gpu and not pycolmap.has_cuda:
+            raise ValueError("gpu (--gpu): this pycolmap was built without CUDA (pycolmap.has_cuda is False); "
+                             "leave out --gpu to run on the CPU")
+        return self
+
+    @property
+    def device(self) -> pycolmap.Device:
+        return pycolmap.Device.cuda if self.gpu else pycolmap.Device.cpu
+
+    def extraction_options(self, num_threads: int) -> pycolmap.FeatureExtractionOptions:
+        """pycolmap's SIFT extraction options for these fields."""
+        opts = pycolmap.FeatureExtractionOptions(num_threads=num_threads, use_gpu=self.gpu)
+        if self.max_image_size is not None:
+            opts.max_image_size = self.max_image_size
+        if self.max_num_features is not None:
+            opts.sift.max_num_features = self.max_num_features
+        return opts
+
+    def matching_options(self, num_threads: int) -> pycolmap.FeatureMatchingOptions:
+        return pycolmap.FeatureMatchingOptions(num_threads=num_threads, use_gpu=self.gpu)
+
+    def pairing_options(self, num_threads: int):
+        """pycolmap's pairing options of ``matcher``."""
+        if self.matcher == "exhaustive":
+            return pycolmap.ExhaustivePairingOptions()
+        if self.matcher == "sequential":
+            opts = pycolmap.SequentialPairingOptions(num_threads=num_threads, loop_detection=self.loop_detection)
+            if self.sequential_overlap is not None:
+                opts.overlap = self.sequential_overlap
+            if self.loop_detection:
+                opts.vocab_tree_path = str(self.vocab_tree)
+            return opts
+        if self.matcher == "vocabtree":
+            return pycolmap.VocabTreePairingOptions(num_threads=num_threads, vocab_tree_path=str(self.vocab_tree))
+        return pycolmap.SpatialPairingOptions(num_threads=num_threads)
+
+    def to_dict(self) -> dict:
+        """The effective options (pycolmap's defaults filled in), for ``summary.json``."""
+        sequential = self.matcher == "sequential"
+        return {
+            "matcher": self.matcher,
+            "sequential_overlap": (self.sequential_overlap or _SEQUENTIAL.overlap) if sequential else None,
+            "quadratic_overlap": _SEQUENTIAL.quadratic_overlap if sequential else None,
+            "loop_detection": self.loop_detection,
+            "vocab_tree": str(self.vocab_tree) if self.vocab_tree is not None else None,
+            "gpu": self.gpu,
+            "max_image_size": self.max_image_size or _EXTRACTION.eff_max_image_size(),
+            "max_num_features": self.max_num_features or _EXTRACTION.sift.max_num_features,
+        }
+
+
+def expected_pairs(names, features: FeatureOptions, num_with_priors: int | None = None) -> int:
+    """How many pairs ``features.matcher`` will match among the images
+    ``names``: exact for exhaustive and for sequential without loop detection
+    (images in name order; a rig's frames can add pairs), an upper bound
+    otherwise (loop detection, vocabulary tree, spatial neighbours).
+
+    Parameters
+    ----------
+    names : list of str
+        The database's image names.
+    features : FeatureOptions
+    num_with_priors : int, optional
+        Spatial: the images with a position prior (default: all).
+
+    Returns
+    -------
+    int
+    """
+    n = len(names)
+    everything = n * (n - 1) // 2
+    if features.matcher == "exhaustive":
+        return everything
+    if features.matcher == "sequential":
+        overlap = features.sequential_overlap or _SEQUENTIAL.overlap
+        steps = {2 ** k for k in range(overlap)} if _SEQUENTIAL.quadratic_overlap else set(range(1, overlap + 1))
+        pairs = sum(max(n - d, 0) for d in steps)
+        if features.loop_detection:
+            queries = -(-n // _SEQUENTIAL.loop_detection_period)
+            pairs += queries * min(_SEQUENTIAL.loop_detection_num_images, n - 1)
+        return min(pairs, everything)
+    if features.matcher == "vocabtree":
+        return min(n * min(pycolmap.VocabTreePairingOptions().num_images, n - 1), everything)
+    m = n if num_with_priors is None else num_with_priors
+    return min(m * min(pycolmap.SpatialPairingOptions().max_num_neighbors, max(m - 1, 0)), m * (m - 1) // 2)
+
+
+def num_position_priors(database) -> int:
+    """Images of ``database`` with a usable position prior (what
+    ``match_spatial`` pairs by): finite and not all zero. Read-only.
+
+    Parameters
+    ----------
+    database : str or Path
+        An existing COLMAP database.
+
+    Returns
+    -------
+    int
+    """
+    con = _sqlite_readonly(Path(database))
+    try:
+        if not con.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'pose_priors'").fetchone():
+            return 0
+        blobs = [r[0] for r in con.execute("SELECT position FROM pose_priors")]
+    finally:
+        con.close()
+    positions = [np.frombuffer(b, dtype="<f8") for b in blobs if b is not None and len(b) == 24]
+    return sum(1 for p in positions if np.all(np.isfinite(p)) and np.any(p != 0))
+
+
+def check_spatial_priors(database, features: FeatureOptions) -> int | None:
+    """For ``matcher="spatial"``: the number of images with position priors,
+    refused when there are none (None for the other matchers).
+
+    Parameters
+    ----------
+    database : str or Path
+        An existing COLMAP database.
+    features : FeatureOptions
+
+    Returns
+    -------
+    int or None
+
+    Raises
+    ------
+    ReconstructionError
+        Spatial matching and no position prior in ``database``.
+    """
+    if features.matcher != "spatial":
+        return None
+    n = num_position_priors(database)
+    if n == 0:
+        raise ReconstructionError("--matcher spatial needs position priors (GPS in the images' EXIF, or pose "
+                                  "priors in the --database), but none of the images has one; "
+                                  "use another --matcher")
+    return n
+
+
+def check_matcher_inputs(image_dir, image_names, features: FeatureOptions, source_database=None) -> None:
+    """Before a run writes anything: the position priors that spatial matching
+    needs, from ``source_database`` if it has no matches of its own (its
+    matches are used otherwise), or from the images' EXIF (imported into a
+    temporary database).
+
+    Parameters
+    ----------
+    image_dir : str or Path
+        The image folder.
+    image_names : list of str
+        The run's images, relative to ``image_dir``.
+    features : FeatureOptions
+    source_database : str or Path, optional
+        The ``--database`` to reuse.
+
+    Raises
+    ------
+    ReconstructionError
+        Spatial matching and no position prior.
+    """
+    if features.matcher != "spatial":
+        return
+    if source_database is not None:
+        if inspect_database(source_database).num_matched_pairs == 0:
+            check_spatial_priors(source_database, features)
+        return
+    with tempfile.TemporaryDirectory(prefix="radialinit-priors-") as tmp:
+        probe = Path(tmp) / "probe.db"
+        pycolmap.Database.open(probe).close()
+        pycolmap.import_images(probe, image_dir, image_names=list(image_names))
+        check_spatial_priors(probe, features)
+
+
 def extract_and_match(
     database,
     image_dir,
@@ -223,9 +500,11 @@ def extract_and_match(
     num_threads: int = -1,
     seed: int = 0,
     cancellation_token=None,
-) -> None:
-    """SIFT features of ``image_names`` and exhaustive matching (with COLMAP's
-    geometric verification) into ``database``; cameras start at k = 0 and
+    features: FeatureOptions | None = None,
+    show_progress: bool = False,
+) -> dict:
+    """SIFT features of ``image_names`` and matching (with COLMAP's geometric
+    verification) into ``database``; cameras start at k = 0 and
     f = 1.2·max(w, h) without a focal prior. Images are imported first so
     that their ids follow the order of ``image_names``.
 
@@ -247,43 +526,69 @@ def extract_and_match(
         Seed of the verification RANSAC.
     cancellation_token : pycolmap.CancellationToken, optional
         Stops the COLMAP calls when cancelled.
+    features : FeatureOptions, optional
+        The SIFT options and the matcher (default: exhaustive matching).
+    show_progress : bool, optional
+        Progress bars of extraction and matching.
+
+    Returns
+    -------
+    dict
+        What ``summary.json`` records as ``features``
+        (:meth:`FeatureOptions.to_dict`, the images extracted and the pairs
+        matched and verified).
+
+    Raises
+    ------
+    ReconstructionError
+        Spatial matching of images without position priors.
     """
+    features = (features or FeatureOptions()).check()
     if camera_mode not in CAMERA_MODES:
         raise ValueError(f"camera_mode must be one of {', '.join(CAMERA_MODES)}, got {camera_mode!r}")
     if not Path(image_dir).is_dir():
         raise ValueError(f"image_dir {image_dir} is not a folder")
     if isinstance(image_names, str) or not list(image_names):
         raise ValueError("image_names must be a non-empty list of image paths relative to image_dir")
+    image_names = list(image_names)
     reader = pycolmap.ImageReaderOptions(camera_model=camera_model)
     # Import first: image ids then follow the sorted names. The multi-threaded
     # extractor alone numbers images in completion order, which changes the
     # pair order and with it COLMAP's results from run to run.
     pycolmap.Database.open(database).close()  # creates it
     pycolmap.import_images(database, image_dir, camera_mode=CAMERA_MODES[camera_mode],
-                           image_names=list(image_names), options=reader)
-    _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token)
-    n = len(list(image_names))
-    log.info("matching %d image pairs (exhaustive) ...", n * (n - 1) // 2)
-    match_features(database, num_threads, seed, cancellation_token)
+                           image_names=image_names, options=reader)
+    check_spatial_priors(database, features)  # the import read the images' GPS
+    _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token, features,
+             show_progress)
+    matched = match_features(database, num_threads, seed, cancellation_token, features, show_progress)
+    return {**features.to_dict(), "num_images_extracted": len(image_names), "matched": True, **matched}
 
 
-def _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token) -> None:
+def _extract(database, image_dir, image_names, camera_mode, reader, num_threads, cancellation_token,
+             features: FeatureOptions, show_progress: bool) -> None:
     t = time.perf_counter()
-    pycolmap.extract_features(
-        database,
-        image_dir,
-        image_names=list(image_names),
-        camera_mode=CAMERA_MODES[camera_mode],
-        reader_options=reader,
-        extraction_options=pycolmap.FeatureExtractionOptions(num_threads=num_threads),
-        device=pycolmap.Device.cpu,
-        cancellation_token=cancellation_token,
-    )
+    with DatabaseBar(database, "keypoints", len(image_names), "extracting features", "img", show_progress):
+        pycolmap.extract_features(
+            database,
+            image_dir,
+            image_names=list(image_names),
+            camera_mode=CAMERA_MODES[camera_mode],
+            reader_options=reader,
+            extraction_options=features.extraction_options(num_threads),
+            device=features.device,
+            cancellation_token=cancellation_token,
+        )
     _log_counts(database, "feature extraction", time.perf_counter() - t)
 
 
-def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_token=None) -> None:
-    """Exhaustive matching of every image pair of ``database`` with COLMAP's
+_MATCH = {"exhaustive": pycolmap.match_exhaustive, "sequential": pycolmap.match_sequential,
+          "vocabtree": pycolmap.match_vocabtree, "spatial": pycolmap.match_spatial}
+
+
+def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_token=None,
+                   features: FeatureOptions | None = None, show_progress: bool = False) -> dict:
+    """Match the image pairs that ``features.matcher`` chooses, with COLMAP's
     geometric verification (that of :func:`extract_and_match` too). Pairs
     that already have matches are skipped by COLMAP.
 
@@ -297,16 +602,42 @@ def match_features(database, num_threads: int = -1, seed: int = 0, cancellation_
         Seed of the verification RANSAC.
     cancellation_token : pycolmap.CancellationToken, optional
         Stops matching when cancelled.
+    features : FeatureOptions, optional
+        The matcher and its options (default: exhaustive).
+    show_progress : bool, optional
+        A bar of the pairs matched.
+
+    Returns
+    -------
+    dict
+        ``num_matched_pairs``, ``num_verified_pairs`` (in the whole
+        database) and ``matching_runtime_s``.
+
+    Raises
+    ------
+    ReconstructionError
+        Spatial matching without position priors.
     """
+    features = (features or FeatureOptions()).check()
+    contents = inspect_database(database)
+    total = max(expected_pairs(contents.names, features, check_spatial_priors(database, features))
+                - contents.num_matched_pairs, 0)
+    exact = features.matcher == "exhaustive" or (features.matcher == "sequential" and not features.loop_detection)
+    log.info("matching %s%d image pairs (%s) ...", "" if exact else "up to ", total, features.matcher)
     t = time.perf_counter()
-    pycolmap.match_exhaustive(
-        database,
-        matching_options=pycolmap.FeatureMatchingOptions(num_threads=num_threads),
-        verification_options=two_view_geometry_options(seed),
-        device=pycolmap.Device.cpu,
-        cancellation_token=cancellation_token,
-    )
-    _log_counts(database, "matching", time.perf_counter() - t)
+    with DatabaseBar(database, "matches", total, f"matching ({features.matcher})", "pair", show_progress):
+        _MATCH[features.matcher](
+            database,
+            matching_options=features.matching_options(num_threads),
+            pairing_options=features.pairing_options(num_threads),
+            verification_options=two_view_geometry_options(seed),
+            device=features.device,
+            cancellation_token=cancellation_token,
+        )
+    seconds = time.perf_counter() - t
+    counts = _log_counts(database, "matching", seconds)
+    return {"num_matched_pairs": counts["matched_pairs"], "num_verified_pairs": counts["verified_pairs"],
+            "matching_runtime_s": round(seconds, 3)}
 
 
 def set_camera_model(database, model: str) -> None:
@@ -335,7 +666,7 @@ def set_camera_model(database, model: str) -> None:
 
 
 def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_token=None,
-                   compute_relative_pose: bool = False) -> int:
+                   compute_relative_pose: bool = False, show_progress: bool = False) -> int:
     """Clear every two-view geometry and verify all matched pairs again with
     the database cameras (COLMAP skips pairs that already have inliers, hence
     the clearing). COLMAP uses a camera's distortion in the verification only
@@ -353,6 +684,8 @@ def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_
         Stops the verification when cancelled.
     compute_relative_pose : bool, optional
         Also store each pair's relative pose and median triangulation angle.
+    show_progress : bool, optional
+        A bar of the pairs verified.
 
     Returns
     -------
@@ -361,14 +694,16 @@ def reverify_pairs(database, num_threads: int = -1, seed: int = 0, cancellation_
     """
     with open_database(database) as db:
         db.clear_two_view_geometries()
-        log.info("re-verifying %d matched pairs with the database cameras ...", db.num_matched_image_pairs())
+        matched = db.num_matched_image_pairs()
+    log.info("re-verifying %d matched pairs with the database cameras ...", matched)
     t = time.perf_counter()
-    pycolmap.geometric_verification(
-        database,
-        verifier_options=pycolmap.GeometricVerifierOptions(num_threads=num_threads),
-        two_view_geometry_options=two_view_geometry_options(seed, compute_relative_pose),
-        cancellation_token=cancellation_token,
-    )
+    with DatabaseBar(database, "two_view_geometries", matched, "re-verifying pairs", "pair", show_progress):
+        pycolmap.geometric_verification(
+            database,
+            verifier_options=pycolmap.GeometricVerifierOptions(num_threads=num_threads),
+            two_view_geometry_options=two_view_geometry_options(seed, compute_relative_pose),
+            cancellation_token=cancellation_token,
+        )
     return _log_counts(database, "verification", time.perf_counter() - t)["verified_pairs"]
 
 
@@ -711,13 +1046,15 @@ def apply_camera_mode(database, camera_mode: str) -> str | None:
 
 
 def reuse_database(database, image_dir, camera_mode: str | None = "single", num_threads: int = -1, seed: int = 0,
-                   cancellation_token=None) -> None:
+                   cancellation_token=None, features: FeatureOptions | None = None,
+                   show_progress: bool = False) -> dict:
     """Make a copied database ready for a run, keeping its features and
     matches: regroup its cameras (if ``camera_mode``), extract the features
-    of images that have none, match if it has no matches (exhaustive, as
-    :func:`extract_and_match`), reset every camera to ``SIMPLE_DIVISION`` at
-    k = 0 and verify every pair again with those cameras. What is replaced
-    is logged.
+    of images that have none, match if it has no matches (with
+    ``features.matcher``, as :func:`extract_and_match`), reset every camera to
+    ``SIMPLE_DIVISION`` at k = 0 and verify every pair again with those
+    cameras. What is replaced is logged; options that do not apply (its
+    matches kept, its features kept) are warned about.
 
     Parameters
     ----------
@@ -733,6 +1070,17 @@ def reuse_database(database, image_dir, camera_mode: str | None = "single", num_
     seed : int, optional
         Seed of the verification RANSAC.
     cancellation_token : pycolmap.CancellationToken, optional
+    features : FeatureOptions, optional
+        SIFT options of missing features and the matcher of missing matches.
+    show_progress : bool, optional
+        Progress bars.
+
+    Returns
+    -------
+    dict
+        What ``summary.json`` records as ``features`` (see
+        :func:`extract_and_match`; ``matched`` False when the database's
+        matches were kept).
 
     Raises
     ------
@@ -740,6 +1088,7 @@ def reuse_database(database, image_dir, camera_mode: str | None = "single", num_
         When the cameras cannot be regrouped, or no pair is verified.
     """
     database = Path(database)
+    features = (features or FeatureOptions()).check()
     if camera_mode is not None:
         done = apply_camera_mode(database, camera_mode)
         if done:
@@ -763,16 +1112,30 @@ def reuse_database(database, image_dir, camera_mode: str | None = "single", num_
                     if j != i and db.exists_two_view_geometry(i, j):
                         db.delete_two_view_geometry(i, j)
         reader = pycolmap.ImageReaderOptions(camera_model="SIMPLE_DIVISION")
-        _extract(database, image_dir, without, camera_mode or "single", reader, num_threads, cancellation_token)
+        _extract(database, image_dir, without, camera_mode or "single", reader, num_threads, cancellation_token,
+                 features, show_progress)
+    elif features.max_image_size is not None or features.max_num_features is not None:
+        log.warning("every database image has features: they are kept, --max-image-size and --max-num-features "
+                    "do not apply")
+    record = {**features.to_dict(), "num_images_extracted": len(without), "matched": False}
     if contents.num_matched_pairs == 0 or without:
         what = "has no matches" if contents.num_matched_pairs == 0 else "lacks the matches of those images"
-        log.info("the database %s: matching its images (exhaustive) ...", what)
-        match_features(database, num_threads, seed, cancellation_token)
+        log.info("the database %s: matching its images (%s) ...", what, features.matcher)
+        record.update(match_features(database, num_threads, seed, cancellation_token, features, show_progress),
+                      matched=True)
+    elif features.matcher != "exhaustive":
+        log.warning("the database has matches: they are kept, --matcher %s and its options do not apply",
+                    features.matcher)
     if contents.num_matched_pairs > 0:
         log.info("re-verifying its %d matched pairs with those cameras (its two-view geometries are replaced)",
                  contents.num_matched_pairs)
-        reverify_pairs(database, num_threads, seed, cancellation_token)
+        reverify_pairs(database, num_threads, seed, cancellation_token, show_progress=show_progress)
     _check_verified(database)
+    if not record["matched"]:
+        with open_database(database) as db:
+            record.update(num_matched_pairs=int(db.num_matched_image_pairs()),
+                          num_verified_pairs=int(db.num_verified_image_pairs()), matching_runtime_s=0.0)
+    return record
 
 
 def _check_verified(database) -> None:
@@ -783,7 +1146,8 @@ def _check_verified(database) -> None:
             raise ReconstructionError("no image pair has enough verified matches to reconstruct")
 
 
-def usable_images(image_dir, camera_mode: str = "single", skip_unreadable: bool = False, source_database=None):
+def usable_images(image_dir, camera_mode: str = "single", skip_unreadable: bool = False, source_database=None,
+                  features: FeatureOptions | None = None):
     """The images of a run, checked before anything is written.
 
     Parameters
@@ -796,6 +1160,8 @@ def usable_images(image_dir, camera_mode: str = "single", skip_unreadable: bool 
     source_database : str or Path, optional
         A database to reuse, checked against the images
         (:func:`check_database`).
+    features : FeatureOptions, optional
+        The matcher, whose inputs are checked (:func:`check_matcher_inputs`).
 
     Returns
     -------
@@ -808,11 +1174,14 @@ def usable_images(image_dir, camera_mode: str = "single", skip_unreadable: bool 
     sizes = check_images(image_dir, names, camera_mode, skip_unreadable)
     if source_database is not None:
         check_database(source_database, image_dir, list(sizes), sizes, camera_mode)
+    if features is not None:
+        check_matcher_inputs(image_dir, list(sizes), features.check(), source_database)
     return sizes, [n for n in names if n not in sizes]
 
 
 def prepare_database(database, image_dir, image_names, camera_mode: str = "single", num_threads: int = -1,
-                     seed: int = 0, source_database=None, cancellation_token=None, image_sizes=None) -> None:
+                     seed: int = 0, source_database=None, cancellation_token=None, image_sizes=None,
+                     features: FeatureOptions | None = None, show_progress: bool = False) -> dict:
     """The database of a run: a checked copy of ``source_database`` (never
     changed) if given, else fresh features and matches.
 
@@ -841,6 +1210,16 @@ def prepare_database(database, image_dir, image_names, camera_mode: str = "singl
     image_sizes : dict, optional
         ``{name: (width, height)}`` of the image files, checked against the
         cameras of ``source_database``.
+    features : FeatureOptions, optional
+        The SIFT options and the matcher (default: exhaustive).
+    show_progress : bool, optional
+        Progress bars.
+
+    Returns
+    -------
+    dict
+        What ``summary.json`` records as ``features`` (:func:`extract_and_match`,
+        :func:`reuse_database`).
 
     Raises
     ------
@@ -854,9 +1233,10 @@ def prepare_database(database, image_dir, image_names, camera_mode: str = "singl
         check_database(src, image_dir, image_names, image_sizes, camera_mode)
         shutil.copyfile(src, database)
         log.info("copied the database %s", src)
-        reuse_database(database, image_dir, camera_mode, num_threads, seed, cancellation_token)
-        return
+        return reuse_database(database, image_dir, camera_mode, num_threads, seed, cancellation_token, features,
+                              show_progress)
     log.info("extracting and matching features of %d images ...", len(image_names))
-    extract_and_match(database, image_dir, image_names, camera_mode, "SIMPLE_DIVISION", num_threads, seed,
-                      cancellation_token)
+    record = extract_and_match(database, image_dir, image_names, camera_mode, "SIMPLE_DIVISION", num_threads, seed,
+                               cancellation_token, features, show_progress)
     _check_verified(database)
+    return record

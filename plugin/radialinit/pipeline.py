@@ -20,18 +20,19 @@ import logging
 import shutil
 import time
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import pycolmap
 
 from radialinit._validate import check_positive
 from radialinit.calibrate import CalibrationOptions, calibrate_cameras, summed_profile
-from radialinit.database import (CAMERA_MODES, prepare_database, reverify_pairs, set_camera_model, some_names,
-                                 usable_images, write_cameras)
+from radialinit.database import (CAMERA_MODES, FeatureOptions, prepare_database, reverify_pairs, set_camera_model,
+                                 some_names, usable_images, write_cameras)
 from radialinit.errors import ReconstructionError
 from radialinit.mapping import colmap_mapping, continue_mapping, pipeline_options, refine_with_guard
 from radialinit.outputs import MethodResult, check_output_dir, staged_output, write_result
+from radialinit.progress import spinner
 from radialinit.start import choose_initial_pair, seed_reconstruction
 
 log = logging.getLogger(__name__)
@@ -79,6 +80,11 @@ class ReconstructOptions:
         database itself (its cameras and two-view geometries are rewritten)
         instead of a copy. :func:`reconstruct` and :func:`compare` never
         change a given database.
+    features : radialinit.FeatureOptions
+        SIFT extraction (``max_image_size``, ``max_num_features``, ``gpu``)
+        and the matcher (``matcher``, ``sequential_overlap``,
+        ``loop_detection``, ``vocab_tree``); a given database's features
+        and matches are kept.
     """
 
     init: str = "radial"
@@ -93,6 +99,7 @@ class ReconstructOptions:
     overwrite: bool = False
     skip_unreadable: bool = False
     modify_input_database: bool = False
+    features: FeatureOptions = field(default_factory=FeatureOptions)
 
     def check(self) -> "ReconstructOptions":
         """Validate every field; returns ``self``. Raises ValueError naming the field."""
@@ -113,6 +120,9 @@ class ReconstructOptions:
                      "modify_input_database"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if not isinstance(self.features, FeatureOptions):
+            raise ValueError(f"features must be a radialinit.FeatureOptions, got {self.features!r}")
+        self.features.check()
         return self
 
 
@@ -159,7 +169,7 @@ def _colmap_baseline(database, image_dir, opts: ReconstructOptions, init: str, r
     then the one :func:`prepare_database` already ran, unless ``reverify``)."""
     set_camera_model(database, BASELINE_MODELS[init])
     if reverify:
-        reverify_pairs(database, opts.num_threads, opts.seed)
+        reverify_pairs(database, opts.num_threads, opts.seed, show_progress=opts.show_progress)
     with _step(f"incremental mapping ({init})", {}):
         return colmap_mapping(database, pipeline_options(opts.num_threads, opts.seed, image_dir), opts.show_progress)
 
@@ -224,7 +234,8 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
     # principal point is the image centre, it trades against the lens's misfit (0.09° -> 0.21°).
     free_pp = [cid for cid, cal in calib.items()
                if opts.refine_principal_point and cal.principal_point_source != "image circle"]
-    with _step("global refinement, intrinsics freed", timings):
+    with _step("global refinement, intrinsics freed", timings), \
+            spinner("global refinement (bundle adjustment)", opts.show_progress):
         refined = [refine_with_guard(rec, cache, po_free, free_pp) for rec in models]
     info["cameras_kept_calibrated"] = {str(c): why for _, kept in refined for c, why in kept.items()}
     info["fallback"] = None
@@ -237,7 +248,8 @@ def _held_mapping(database, image_dir, opts: ReconstructOptions, cameras, cancel
     ``(initial_pair, database_cache, models)``; ``(None, None, [])`` when no
     pair qualifies; raises ReconstructionError when seeding fails."""
     write_cameras(database, cameras)
-    reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token, compute_relative_pose=True)
+    reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token, compute_relative_pose=True,
+                   show_progress=opts.show_progress)
     init = choose_initial_pair(database, opts.min_pair_inliers)
     if init is None:
         return None, None, []
@@ -301,9 +313,10 @@ def _check_paths(image_dir, output_dir, opts: ReconstructOptions, database=None,
                      inputs=[("IMAGE_DIR", image_dir), ("--database", database), ("--ground-truth", ground_truth)])
 
 
-def _prepare(db, image_dir, sizes: dict, opts: ReconstructOptions, database, cancellation_token) -> None:
-    prepare_database(db, image_dir, list(sizes), opts.camera_mode, opts.num_threads, opts.seed, database,
-                     cancellation_token, image_sizes=sizes)
+def _prepare(db, image_dir, sizes: dict, opts: ReconstructOptions, database, cancellation_token) -> dict:
+    return prepare_database(db, image_dir, list(sizes), opts.camera_mode, opts.num_threads, opts.seed, database,
+                            cancellation_token, image_sizes=sizes, features=opts.features,
+                            show_progress=opts.show_progress)
 
 
 def reconstruct(image_dir, output_dir, options: ReconstructOptions | None = None, database=None,
@@ -344,17 +357,17 @@ def reconstruct(image_dir, output_dir, options: ReconstructOptions | None = None
     opts = (options or ReconstructOptions()).check()
     t0 = time.perf_counter()
     _check_paths(image_dir, output_dir, opts, database)
-    sizes, skipped = usable_images(image_dir, opts.camera_mode, opts.skip_unreadable, database)
+    sizes, skipped = usable_images(image_dir, opts.camera_mode, opts.skip_unreadable, database, opts.features)
     with staged_output(output_dir, opts.overwrite) as stage:
         db = stage / "database.db"
-        _prepare(db, image_dir, sizes, opts, database, cancellation_token)
+        features = _prepare(db, image_dir, sizes, opts, database, cancellation_token)
         features_s = time.perf_counter() - t0
         result = map_database(db, image_dir, opts, cancellation_token)
         if not result.models:
             raise ReconstructionError(f"--init {opts.init}: no image pair could initialise a model "
                                       "(too few matches or too little parallax)")
         summary = write_result(stage, result, len(sizes), time.perf_counter() - t0,
-                               {"features_runtime_s": features_s, "skipped_images": skipped})
+                               {"features_runtime_s": features_s, "skipped_images": skipped, "features": features})
     return summary
 
 
@@ -394,11 +407,11 @@ def compare(image_dir, output_dir, options: ReconstructOptions | None = None, gr
     opts = (options or ReconstructOptions()).check()
     t0 = time.perf_counter()
     _check_paths(image_dir, output_dir, opts, database, ground_truth)
-    sizes, skipped = usable_images(image_dir, opts.camera_mode, opts.skip_unreadable, database)
+    sizes, skipped = usable_images(image_dir, opts.camera_mode, opts.skip_unreadable, database, opts.features)
     gt = _read_ground_truth(ground_truth, list(sizes)) if ground_truth is not None else None
     with staged_output(output_dir, opts.overwrite) as stage:
         shared_db = stage / "database.db"
-        _prepare(shared_db, image_dir, sizes, opts, database, cancellation_token)
+        features = _prepare(shared_db, image_dir, sizes, opts, database, cancellation_token)
         features_s = time.perf_counter() - t0
         methods = {}
         for init in INIT_METHODS:
@@ -415,7 +428,7 @@ def compare(image_dir, output_dir, options: ReconstructOptions | None = None, gr
                 for suffix in ("", "-wal", "-shm", "-journal"):
                     Path(f"{work_db}{suffix}").unlink(missing_ok=True)
             summary = write_result(sub, result, len(sizes), features_s + result.runtime_s,
-                                   {"features_runtime_s": features_s, "skipped_images": skipped})
+                                   {"features_runtime_s": features_s, "skipped_images": skipped, "features": features})
             methods[init] = (result.models, summary, result.lambda_votes)
         report = write_report(stage, image_dir, methods, gt, ground_truth_path=ground_truth)
     return report
