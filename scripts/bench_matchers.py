@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -113,15 +112,13 @@ def main() -> None:
     args = parser.parse_args()
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
     quiet_colmap()
-    work = Path(tempfile.mkdtemp(prefix="bench_matchers_"))
-    try:
-        rows = {label: run_one(features, work / f"run{i}", args.threads, args.seed)
-                for i, (label, features) in enumerate(configurations(args.overlaps, args.vocab_tree).items())}
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
+    runs = configurations(args.overlaps, args.vocab_tree)
+    with tempfile.TemporaryDirectory(prefix="bench_matchers_") as work:
+        rows = {label: run_one(features, Path(work) / f"run{i}", args.threads, args.seed)
+                for i, (label, features) in enumerate(runs.items())}
     print_table(rows)
     if args.json:
-        args.json.write_text(json.dumps(rows, indent=2))
+        args.json.write_text(json.dumps(rows, indent=2) + "\n")
 
 
 if __name__ == "__main__":

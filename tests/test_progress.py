@@ -4,6 +4,7 @@ database bar against rows written by pycolmap while it polls."""
 
 import re
 import shutil
+import sqlite3
 import time
 from pathlib import Path
 
@@ -87,3 +88,19 @@ def test_database_bar_counts_rows_written_meanwhile_and_ends_at_the_true_count(i
     assert "writing" in capsys.readouterr().err
     with pytest.raises(ValueError, match="table must be"):
         progress.DatabaseBar(db, "images", 1, "x", "x", show=False)
+
+
+def test_database_bar_does_not_read_a_database_outside_wal_mode(tmp_path, capsys):
+    # A reader's lock on a rollback-journal database could make the writer's commit fail: no reading then.
+    db = tmp_path / "rollback.db"
+    con = sqlite3.connect(db)
+    con.execute("CREATE TABLE keypoints (image_id INTEGER)")
+    con.commit()
+    assert con.execute("PRAGMA journal_mode").fetchone()[0] == "delete"
+    with progress.DatabaseBar(db, "keypoints", 3, "rollback", "img", show=True) as bar:
+        con.execute("INSERT INTO keypoints VALUES (1)")
+        con.commit()
+        time.sleep(1.5 * progress.POLL_INTERVAL_S)
+        assert bar.shown == []  # nothing was read
+    con.close()
+    assert bar.shown == [(3, 3)]  # the phase ended: shown complete

@@ -302,25 +302,29 @@ class FeatureOptions:
             what = "sequential_overlap (--sequential-overlap)" if self.sequential_overlap is not None \
                 else "loop_detection (--loop-detection)"
             raise ValueError(f"{what} applies to matcher 'sequential' only, not {self.matcher!r}")
-        needs_tree = self.matcher == "vocabtree" or self.loop_detection
-        if needs_tree and self.vocab_tree is None:
-            why = "matcher 'vocabtree'" if self.matcher == "vocabtree" else "loop_detection (--loop-detection)"
-            raise ValueError(f"{why} needs a vocabulary tree file: give vocab_tree (--vocab-tree PATH)")
-        if self.vocab_tree is not None:
-            if not needs_tree:
-                raise ValueError("vocab_tree (--vocab-tree) is used only by matcher 'vocabtree' and by "
-                                 "loop_detection (--loop-detection)")
-            if not Path(self.vocab_tree).is_file():
-                raise ValueError(f"vocab_tree (--vocab-tree) {self.vocab_tree} is not a file")
-            st = Path(self.vocab_tree).stat()
-            problem = _vocab_tree_problem(str(Path(self.vocab_tree).resolve()), st.st_mtime_ns, st.st_size)
-            if problem:
-                raise ValueError(f"vocab_tree (--vocab-tree) {self.vocab_tree} is not a vocabulary tree that "
-                                 f"pycolmap {pycolmap.__version__} can read: {problem}")
+        self._check_vocab_tree()
         if self.gpu and not pycolmap.has_cuda:
             raise ValueError("gpu (--gpu): this pycolmap was built without CUDA (pycolmap.has_cuda is False); "
                              "leave out --gpu to run on the CPU")
         return self
+
+    def _check_vocab_tree(self) -> None:
+        needs_tree = self.matcher == "vocabtree" or self.loop_detection
+        if needs_tree and self.vocab_tree is None:
+            why = "matcher 'vocabtree'" if self.matcher == "vocabtree" else "loop_detection (--loop-detection)"
+            raise ValueError(f"{why} needs a vocabulary tree file: give vocab_tree (--vocab-tree PATH)")
+        if self.vocab_tree is None:
+            return
+        if not needs_tree:
+            raise ValueError("vocab_tree (--vocab-tree) is used only by matcher 'vocabtree' and by "
+                             "loop_detection (--loop-detection)")
+        path = Path(self.vocab_tree)
+        if not path.is_file():
+            raise ValueError(f"vocab_tree (--vocab-tree) {self.vocab_tree} is not a file")
+        problem = _vocab_tree_problem(str(path.resolve()), path.stat().st_mtime_ns, path.stat().st_size)
+        if problem:
+            raise ValueError(f"vocab_tree (--vocab-tree) {self.vocab_tree} is not a vocabulary tree that "
+                             f"pycolmap {pycolmap.__version__} can read: {problem}")
 
     @property
     def device(self) -> pycolmap.Device:
@@ -406,12 +410,12 @@ def expected_pairs(names, features: FeatureOptions, num_with_priors: int | None 
 
 def num_position_priors(database) -> int:
     """Images of ``database`` with a usable position prior (what
-    ``match_spatial`` pairs by): finite and not all zero. Read-only.
+    ``match_spatial`` pairs by): finite and not all zero.
 
     Parameters
     ----------
     database : str or Path
-        An existing COLMAP database.
+        The database to count in (only read).
 
     Returns
     -------

@@ -10,7 +10,9 @@ locks belong to the process), so a reader here could read while pycolmap
 rewrites the file (we saw "database disk image is malformed"), and closing it
 would drop pycolmap's locks. A read-only reader in another process is the case
 SQLite's WAL journal is made for: it never blocks the writer and never changes
-the file.
+the file. (pycolmap puts every database it opens in WAL mode; a database that
+is not, per its header, is not read while pycolmap writes it: a reader's lock
+could then make pycolmap's commit fail.)
 """
 
 from __future__ import annotations
@@ -90,7 +92,7 @@ class DatabaseBar:
         self._start = 0
 
     def __enter__(self) -> "DatabaseBar":
-        if self.show:
+        if self.show and _in_wal_mode(self.database):
             uri = f"file:{quote(str(self.database.resolve()))}?mode=ro"
             self._child = subprocess.Popen([sys.executable, "-I", "-c", _COUNTER, uri,
                                             f"SELECT count(*) FROM {self.table}"],
@@ -104,10 +106,9 @@ class DatabaseBar:
         self._stop.set()
         if self._thread is not None:
             self._thread.join()
-        if self._child is not None and exc_type is None:
-            final = self._count()
-            if final >= 0:
-                self.finish(final - self._start)
+        if self.show and exc_type is None:
+            final = self._count() if self._child is not None else -1
+            self.finish(final - self._start if final >= 0 else self.bar.total)  # done: all of it, if unread
         self._close_child()
         self.bar.close()
 
@@ -126,7 +127,8 @@ class DatabaseBar:
             if n >= 0:
                 self.update_to(n - self._start)
             else:
-                self.bar.refresh()  # the elapsed time moves on
+                with self._lock:
+                    self.bar.refresh()  # the elapsed time moves on
 
     def update_to(self, n: int) -> None:
         """Show ``n`` rows added (clipped to the total)."""
@@ -152,6 +154,16 @@ class DatabaseBar:
             self._child.wait()
         self._child.stdout.close()
         self._child = None
+
+
+def _in_wal_mode(database: Path) -> bool:
+    """Whether the SQLite header says WAL (bytes 18 and 19 are 2), read without SQLite."""
+    try:
+        with open(database, "rb") as f:
+            header = f.read(20)
+    except OSError:
+        return False
+    return len(header) == 20 and header[18] == 2 and header[19] == 2
 
 
 @contextmanager
