@@ -219,3 +219,15 @@ def test_expected_pairs_follow_pycolmaps_pairing():
     # quadratic overlap 3: i+1, i+2, i+4 over the 40 names in order
     assert dbm.expected_pairs(names, FeatureOptions(matcher="sequential", sequential_overlap=3)) == 39 + 38 + 36
     assert dbm.expected_pairs(names[:3], FeatureOptions(matcher="sequential")) == 3  # never more than every pair
+
+
+@pytest.mark.parametrize("command", ["reconstruct", "compare"])
+def test_help_explains_the_matching_options(capsys, command):
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    text = capsys.readouterr().out
+    for opt in ("--matcher", "--sequential-overlap", "--loop-detection", "--vocab-tree", "--gpu",
+                "--max-image-size", "--max-num-features"):
+        assert opt in text, opt
+    flat = " ".join(text.split())  # argparse wraps the help
+    assert "order of the image names" in flat and "i+1, i+2, i+4" in flat
