@@ -94,9 +94,12 @@ class DatabaseBar:
     def __enter__(self) -> "DatabaseBar":
         if self.show and _in_wal_mode(self.database):
             uri = f"file:{quote(str(self.database.resolve()))}?mode=ro"
-            self._child = subprocess.Popen([sys.executable, "-I", "-c", _COUNTER, uri,
-                                            f"SELECT count(*) FROM {self.table}"],
-                                           stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+            try:
+                self._child = subprocess.Popen([sys.executable, "-I", "-c", _COUNTER, uri,
+                                                f"SELECT count(*) FROM {self.table}"],
+                                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+            except OSError:  # no interpreter to start (embedded Python): a bar without counts
+                return self
             self._start = max(self._count(), 0)
             self._thread = threading.Thread(target=self._poll, name="radialinit-progress", daemon=True)
             self._thread.start()
