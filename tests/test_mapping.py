@@ -107,3 +107,29 @@ def test_shifts_in_sigmas_grow_with_the_shift(room_model):
     s_moved = mapping.principal_point_shifts_in_sigmas(model, moved, [1], THREADS)[1]
     s_near = mapping.principal_point_shifts_in_sigmas(model, near, [1], THREADS)[1]
     assert s_same == 0.0 and 0.0 < s_near < s_moved
+
+
+def test_registration_bar_counts_distinct_registered_images(monkeypatch, tmp_path):
+    """A real COLMAP run: the bar moves only forward to the number of distinct
+    registered images and never past its total."""
+    names = [f"room_{i:02d}.jpg" for i in range(3, 7)]
+    db = tmp_path / "database.db"
+    extract_and_match(db, ROOM / "images", names, num_threads=THREADS)
+    bars = []
+
+    class Bar(mapping.tqdm):
+        def __init__(self, *a, **k):
+            super().__init__(*a, **k)
+            self.seen = []
+            bars.append(self)
+
+        def update(self, n=1):
+            super().update(n)
+            self.seen.append(self.n)
+
+    monkeypatch.setattr(mapping, "tqdm", Bar)
+    models = mapping.colmap_mapping(db, mapping.pipeline_options(THREADS, 0, ROOM / "images"), show_progress=True)
+    registered = {m.image(i).name for m in models for i in m.reg_image_ids()}
+    (bar,) = bars
+    assert bar.total == len(names) and bar.n == len(registered) > 0
+    assert bar.seen == sorted(bar.seen) and max(bar.seen) <= bar.total

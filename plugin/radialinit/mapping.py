@@ -63,8 +63,7 @@ def continue_mapping(cache, manager, options: pycolmap.IncrementalPipelineOption
     """Let ``IncrementalPipeline`` register the remaining images into the
     seeded reconstruction (and build further models from what is left)."""
     pipeline = pycolmap.IncrementalPipeline(options, cache, manager)
-    seeded = sum(manager.get(i).num_reg_images() for i in range(manager.size()))
-    _run_with_progress(pipeline, cache.num_images(), show_progress, seeded)
+    _run_with_progress(pipeline, manager, cache.num_images(), show_progress)
     return _sorted_models(manager)
 
 
@@ -74,21 +73,34 @@ def colmap_mapping(database, options: pycolmap.IncrementalPipelineOptions, show_
         cache = pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
     manager = pycolmap.ReconstructionManager()
     pipeline = pycolmap.IncrementalPipeline(options, cache, manager)
-    _run_with_progress(pipeline, cache.num_images(), show_progress)
+    _run_with_progress(pipeline, manager, cache.num_images(), show_progress)
     return _sorted_models(manager)
 
 
-def _run_with_progress(pipeline, num_images: int, show_progress: bool, registered: int = 0) -> None:
-    bar = tqdm(total=num_images, initial=registered, desc="registering images", unit="img",
-               disable=not show_progress, leave=False)
+def registered_image_names(manager) -> set:
+    """The distinct images registered in any model of ``manager``."""
+    names = set()
+    for i in range(manager.size()):
+        rec = manager.get(i)
+        names.update(rec.image(image_id).name for image_id in rec.reg_image_ids())
+    return names
 
-    def advance(n: int) -> None:
-        bar.update(min(n, bar.total - bar.n))  # a later model's images may exceed the first one's count
 
-    pipeline.add_callback(pycolmap.IncrementalPipelineCallback.INITIAL_IMAGE_PAIR_REG_CALLBACK, lambda: advance(2))
-    pipeline.add_callback(pycolmap.IncrementalPipelineCallback.NEXT_IMAGE_REG_CALLBACK, lambda: advance(1))
+def _run_with_progress(pipeline, manager, num_images: int, show_progress: bool) -> None:
+    """Run ``pipeline``; the bar counts the distinct images registered so far
+    in any of ``manager``'s models (a later model may retry an image)."""
+    bar = tqdm(total=num_images, desc="registering images", unit="img", disable=not show_progress, leave=False)
+
+    def advance() -> None:
+        if not bar.disable:
+            bar.update(min(len(registered_image_names(manager)), bar.total) - bar.n)
+
+    advance()
+    pipeline.add_callback(pycolmap.IncrementalPipelineCallback.INITIAL_IMAGE_PAIR_REG_CALLBACK, advance)
+    pipeline.add_callback(pycolmap.IncrementalPipelineCallback.NEXT_IMAGE_REG_CALLBACK, advance)
     try:
         pipeline.run()
+        advance()
     finally:
         bar.close()
 
