@@ -24,7 +24,7 @@ from radialinit.database import open_database
 log = logging.getLogger(__name__)
 
 __all__ = ["pipeline_options", "continue_mapping", "colmap_mapping", "refine_globally", "refine_with_guard",
-           "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE", "MAX_PRINCIPAL_POINT_CHANGE"]
+           "iterative_refinement", "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE", "MAX_PRINCIPAL_POINT_CHANGE"]
 
 MAX_FOCAL_CHANGE = 0.25  # relative
 MAX_LAMBDA_CHANGE = 0.5  # normalized units
@@ -89,13 +89,14 @@ def _sorted_models(manager) -> list:
 
 
 def refine_globally(reconstruction, refine_principal_point: bool = False, num_threads: int = -1,
-                    constant_cameras=()) -> None:
+                    constant_cameras=(), refine_extra_params: bool = True) -> None:
     """Global bundle adjustment of poses, points, f and k (and the principal
-    point if asked) to convergence; ``constant_cameras`` keep their intrinsics."""
+    point if asked; k only if ``refine_extra_params``) to convergence;
+    ``constant_cameras`` keep their intrinsics."""
     ba = pycolmap.BundleAdjustmentOptions(
         refine_focal_length=True,
         refine_principal_point=refine_principal_point,
-        refine_extra_params=True,
+        refine_extra_params=refine_extra_params,
         print_summary=False,
     )
     ba.ceres.solver_options.num_threads = num_threads
@@ -169,18 +170,21 @@ def _refined(reconstruction, cache, options, constant_cameras, free_principal_po
         # put back the ones that were known (image circle), and settle again.
         known = {cid: (cam.principal_point_x, cam.principal_point_y) for cid, cam in rec.cameras.items()
                  if cid not in free_principal_points}
-        _iterate(rec, cache, options, True, max_refinements)
+        iterative_refinement(rec, cache, options, True, max_refinements)
         if known:
             for cid, (cx, cy) in known.items():
                 rec.camera(cid).principal_point_x, rec.camera(cid).principal_point_y = cx, cy
-            _iterate(rec, cache, options, False, max_refinements)
+            iterative_refinement(rec, cache, options, False, max_refinements)
     else:
-        _iterate(rec, cache, options, False, max_refinements)
+        iterative_refinement(rec, cache, options, False, max_refinements)
     rec.update_point_3d_errors()
     return rec
 
 
-def _iterate(rec, cache, options, refine_principal_point: bool, max_refinements: int) -> None:
+def iterative_refinement(rec, cache, options, refine_principal_point: bool = False, max_refinements: int = 10) -> None:
+    """COLMAP's iterative global refinement of ``rec`` in place (re-triangulation,
+    track completion and merging, global BA with f and the distortion free,
+    filtering, until it settles); ``options`` are the mapping's own."""
     ba = options.get_global_bundle_adjustment()
     ba.refine_focal_length = ba.refine_extra_params = True
     ba.refine_principal_point = refine_principal_point
