@@ -58,7 +58,7 @@ def incremental_mapping(database_path, image_path, output_path, options=None) ->
         ``<i>/`` folders are refused unless ``options.overwrite``, which
         removes them.
     options : radialinit.ReconstructOptions, optional
-        ``init``, ``focal_prior``, ``num_threads``, ``seed``, the thresholds,
+        ``init``, ``focal_prior``, ``final_model``, ``num_threads``, ``seed``, the thresholds,
         ``show_progress``, ``overwrite``, ``skip_unreadable`` and
         ``modify_input_database`` apply.
 

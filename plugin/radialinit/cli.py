@@ -47,6 +47,10 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                    help="our start: also free, in the final refinement, the principal point of every camera "
                         "whose image circle did not give it (it stays at the image centre otherwise); "
                         "the COLMAP baselines: refine it in bundle adjustment")
+    p.add_argument("--final-model", default="SIMPLE_DIVISION", metavar="MODEL",
+                   help="our start: the model of the final cameras, upgraded from the calibrated division camera "
+                        "after mapping: SIMPLE_DIVISION (default), DIVISION, SIMPLE_FISHEYE, FISHEYE, OPENCV_FISHEYE, "
+                        "RAD_TAN_THIN_PRISM_FISHEYE, or auto (chosen per camera by held-out observations)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace an earlier run in OUTPUT_DIR (refused otherwise; a folder marked INCOMPLETE "
                         "by an interrupted run is always replaced)")
@@ -103,6 +107,7 @@ def _options(args, init: str = "radial"):
         num_threads=args.threads,
         seed=args.seed,
         refine_principal_point=args.refine_principal_point,
+        final_model=args.final_model,
         show_progress=not args.quiet,
         overwrite=args.overwrite,
         skip_unreadable=args.skip_unreadable,

@@ -30,6 +30,7 @@ from radialinit.calibrate import CalibrationOptions, calibrate_cameras, summed_p
 from radialinit.database import (CAMERA_MODES, prepare_database, reverify_pairs, set_camera_model, some_names,
                                  usable_images, write_cameras)
 from radialinit.errors import ReconstructionError
+from radialinit.final_model import check_final_model, upgrade_models
 from radialinit.mapping import colmap_mapping, continue_mapping, pipeline_options, refine_with_guard
 from radialinit.outputs import MethodResult, check_output_dir, staged_output, write_result
 from radialinit.start import choose_initial_pair, seed_reconstruction
@@ -67,6 +68,12 @@ class ReconstructOptions:
         Our start: also free, in the final refinement, the principal point of
         every camera whose image circle did not give it (at the image centre
         otherwise). The baselines: refine it in their bundle adjustments.
+    final_model : str
+        Our start: the model of the final cameras (:mod:`radialinit.final_model`):
+        ``SIMPLE_DIVISION`` (default, the calibrated camera refined),
+        ``DIVISION``, ``SIMPLE_FISHEYE``, ``FISHEYE``, ``OPENCV_FISHEYE``,
+        ``RAD_TAN_THIN_PRISM_FISHEYE``, or ``auto`` (chosen per camera by
+        held-out observations). The baselines ignore it.
     show_progress : bool
         Progress bars.
     overwrite : bool
@@ -89,6 +96,7 @@ class ReconstructOptions:
     threshold_px: float = 2.0
     min_pair_inliers: int = 100
     refine_principal_point: bool = False
+    final_model: str = "SIMPLE_DIVISION"
     show_progress: bool = True
     overwrite: bool = False
     skip_unreadable: bool = False
@@ -107,6 +115,7 @@ class ReconstructOptions:
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
         check_positive(self.threshold_px, "threshold_px")
+        check_final_model(self.final_model)
         if not isinstance(self.min_pair_inliers, int) or self.min_pair_inliers < 8:
             raise ValueError(f"min_pair_inliers must be an integer >= 8, got {self.min_pair_inliers!r}")
         for name in ("refine_principal_point", "show_progress", "overwrite", "skip_unreadable",
@@ -228,7 +237,11 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
         refined = [refine_with_guard(rec, cache, po_free, free_pp) for rec in models]
     info["cameras_kept_calibrated"] = {str(c): why for _, kept in refined for c, why in kept.items()}
     info["fallback"] = None
-    return [rec for rec, _ in refined], info, votes
+    models = [rec for rec, _ in refined]
+    if opts.final_model != "SIMPLE_DIVISION":
+        with _step(f"final camera model ({opts.final_model})", timings):
+            models, info["final_model"] = upgrade_models(models, cache, po_free, opts.final_model, calib, opts.seed)
+    return models, info, votes
 
 
 def _held_mapping(database, image_dir, opts: ReconstructOptions, cameras, cancellation_token=None):
