@@ -178,7 +178,8 @@ def test_write_report_is_self_contained(tmp_path):
     assert data["ground_truth"] == str(gt_dir)
     assert data["verdicts"]["ray_angle_error_deg_mean"]["best"] == ["radial"]
     page = (tmp_path / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 3  # λ votes, preview, camera centres
+    assert page.count("data:image/png;base64,") == 4  # λ votes, preview, camera centres, radial profiles
+    assert "Radial profiles" in page
     assert "http" not in page  # nothing fetched from outside
     assert "Reconstruction(" not in page and str(gt_dir) in page
     assert re.search(r"radial best by \d+\.\d+° \(lower is better\)", page)
@@ -219,3 +220,19 @@ def test_lambda_plot_draws_the_lambda_used_and_the_refined_one(monkeypatch):
     assert report._lambda_votes_plot(votes, {1: -0.47})
     assert lines == [(-0.45, "camera 1: λ used by the start = -0.450"),
                      (-0.47, "camera 1: λ after refinement = -0.470")]
+
+
+def test_radial_profile_of_the_upgraded_and_the_division_models():
+    kb = pycolmap.Camera(model="OPENCV_FISHEYE", width=640, height=480, params=[200, 200, 320, 240, 0, 0, 0, 0])
+    r, theta = report.radial_profile(kb)
+    assert np.allclose(theta, np.degrees(r / 200.0), atol=1e-6)  # equidistant, beyond 90° too
+    assert theta.max() > 110.0
+    div = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
+    r, theta = report.radial_profile(div)
+    x = r / 300.0
+    assert np.allclose(theta, np.degrees(np.arctan2(x, 1 - 0.36 * x * x)), atol=1e-6)
+    # A model COLMAP evaluates only to 90°: the profile stops where it no longer projects back.
+    tan = pycolmap.Camera(model="RAD_TAN_THIN_PRISM_FISHEYE", width=640, height=480,
+                          params=[200, 200, 320, 240] + [0] * 12)
+    r, theta = report.radial_profile(tan)
+    assert theta.max() < 90.0 and r.max() > 250.0

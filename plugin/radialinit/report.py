@@ -36,6 +36,7 @@ __all__ = [
     "calibration_errors",
     "ground_truth_errors",
     "undistorted_preview",
+    "radial_profile",
     "write_report",
 ]
 
@@ -342,6 +343,61 @@ def _centres_plot(errors: dict) -> str:
     return _png(fig)
 
 
+def radial_profile(camera, num: int = 200) -> tuple[np.ndarray, np.ndarray]:
+    """``(r, θ)``: the ray angle (degrees) of ``camera`` along the horizontal
+    through its principal point, from 0 to the farthest image corner, where
+    the model is defined (:func:`radialinit.final_model.model_rays`; pixels
+    whose ray does not project back onto them are left out)."""
+    from radialinit.final_model import model_rays
+
+    cx, cy = camera.principal_point_x, camera.principal_point_y
+    r_max = max(np.hypot(x - cx, y - cy) for x in (0, camera.width) for y in (0, camera.height))
+    r = np.linspace(0.0, r_max, num)
+    px = np.column_stack([cx + r, np.full_like(r, cy)])
+    rays = model_rays(camera, px)
+    with np.errstate(invalid="ignore"):
+        theta = np.degrees(np.arccos(np.clip(rays[:, 2], -1.0, 1.0)))
+        ok = np.isfinite(theta)
+        if camera.model.name not in ("SIMPLE_DIVISION", "SIMPLE_FISHEYE", "FISHEYE", "OPENCV_FISHEYE"):
+            back = np.asarray(camera.img_from_cam(np.where(ok[:, None], rays, [0.0, 0.0, 1.0])), dtype=float)
+            ok &= np.linalg.norm(back - px, axis=1) < 0.5
+    return r[ok], theta[ok]
+
+
+def _estimated_cameras(methods: dict, gt) -> dict:
+    """True camera id → {method: its camera of that true camera's images} (largest models)."""
+    true = {im.name: im.camera_id for im in gt.images.values()}
+    out: dict = {}
+    for method, (models, _, _) in methods.items():
+        if not models:
+            continue
+        for image_id in models[0].reg_image_ids():
+            im = models[0].image(image_id)
+            if im.name in true:
+                out.setdefault(true[im.name], {}).setdefault(method, models[0].camera(im.camera_id))
+    return out
+
+
+def _radial_profile_plot(methods: dict, gt) -> str:
+    """Per true camera: θ against pixel radius of each method's camera (its
+    model named) beside the true one; a second axis shows the difference."""
+    cams = _estimated_cameras(methods, gt)
+    if not cams:
+        return ""
+    fig, axes = _figure(5.0 * len(cams), 4.2, ncols=len(cams))
+    for ax, (tid, by_method) in zip(np.atleast_1d(axes), sorted(cams.items())):
+        r, theta = radial_profile(gt.camera(tid))
+        ax.plot(r, theta, "k-", lw=2.5, label=f"true ({gt.camera(tid).model.name})")
+        for k, (method, cam) in enumerate(by_method.items()):
+            re, te = radial_profile(cam)
+            ax.plot(re, te, "--", lw=1.3, color=f"C{k}", label=f"{method} ({cam.model.name})")
+        ax.set_xlabel("pixel radius from the principal point (horizontal)")
+        ax.set_ylabel("ray angle θ (°)")
+        ax.set_title(f"true camera {tid}", fontsize=9)
+        ax.legend(fontsize=7)
+    return _png(fig)
+
+
 # --------------------------------------------------------------- report
 
 # (key, label, format, unit, better): "low" or "high" gets a verdict, None none.
@@ -495,6 +551,7 @@ def write_report(out_dir, image_dir, methods: dict, ground_truth=None, ground_tr
         plots.append((f"Undistorted preview of {name}", _preview_plot(Path(image_dir) / name, previews)))
     if errors:
         plots.append(("Camera centres", _centres_plot(errors)))
+        plots.append(("Radial profiles: ray angle against pixel radius", _radial_profile_plot(methods, gt)))
     (out_dir / "report.html").write_text(_html(report, plots))
     return report
 
