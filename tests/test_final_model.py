@@ -1,0 +1,169 @@
+"""The final camera model: the ray fit (beyond 90° too), the held-out choice
+of ``auto`` on a division and on a fisheye scene, the guard, bad names."""
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pycolmap
+import pytest
+
+from radialinit import final_model as fm
+from radialinit import mapping, report
+from radialinit.cli import _options, build_parser
+from radialinit.database import extract_and_match, quiet_colmap, reverify_pairs, write_cameras
+from radialinit.pipeline import ReconstructOptions
+from radialinit.start import choose_initial_pair, seed_reconstruction
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
+ROOM = EXAMPLE / "room_division"
+COURTYARD = EXAMPLE / "courtyard_equidistant"
+THREADS = 2
+
+quiet_colmap()
+
+
+def _division(f, k, width=640, height=480):
+    cam = pycolmap.Camera(model="SIMPLE_DIVISION", width=width, height=height, params=[f, width / 2, height / 2, k])
+    cam.camera_id = 1
+    return cam
+
+
+def _mapped(tmp_path_factory, scene, names, cam):
+    """``names`` of ``scene`` mapped with the division camera ``cam`` held;
+    returns (model, cache, options with the intrinsics freed)."""
+    db = tmp_path_factory.mktemp(f"final_{scene.name}") / "database.db"
+    extract_and_match(db, scene / "images", names, num_threads=THREADS)
+    write_cameras(db, [cam])
+    reverify_pairs(db, THREADS, compute_relative_pose=True)
+    po = mapping.pipeline_options(THREADS, 0, scene / "images", [cam], refine_intrinsics=False)
+    cache, manager = seed_reconstruction(db, choose_initial_pair(db), po)
+    (model,) = mapping.continue_mapping(cache, manager, po)
+    return model, cache, mapping.pipeline_options(THREADS, 0, scene / "images", [cam], refine_intrinsics=True)
+
+
+@pytest.fixture(scope="module")
+def room_model(tmp_path_factory):
+    return _mapped(tmp_path_factory, ROOM, [f"room_{i:02d}.jpg" for i in range(2, 8)], _division(300.0, -0.36))
+
+
+@pytest.fixture(scope="module")
+def courtyard_model(tmp_path_factory):
+    # The equidistant lens's best division fit (example_data/README.md): 0.134° of ray error at best.
+    return _mapped(tmp_path_factory, COURTYARD, [f"courtyard_{i:02d}.jpg" for i in range(1, 10)],
+                   _division(294.561, -0.38342))
+
+
+# ---------------------------------------------------------------- names
+
+
+def test_an_unknown_model_name_lists_the_available_ones():
+    with pytest.raises(ValueError, match="must be one of SIMPLE_DIVISION, DIVISION, .*OPENCV_FISHEYE.*, auto, got"):
+        fm.check_final_model("KANNALA_BRANDT")
+    with pytest.raises(ValueError, match="RAD_TAN_THIN_PRISM_FISHEYE"):
+        ReconstructOptions(final_model="opencv_fisheye").check()
+    for name in fm.FINAL_MODELS[:-1]:
+        assert name in pycolmap.CameraModelId.__members__
+    args = build_parser().parse_args(["reconstruct", "in", "out", "--final-model", "auto"])
+    assert _options(args).final_model == "auto" and ReconstructOptions().final_model == "SIMPLE_DIVISION"
+
+
+# ------------------------------------------------------------- ray fit
+
+
+def test_the_ray_fit_reaches_beyond_90_degrees():
+    # A 195° lens: the division camera's rays reach 97° at the image circle.
+    src = _division(200.0, -0.5, 640, 640)
+    px = fm.disc_pixels(src, {"center": [320.0, 320.0], "radius": 310.0})
+    theta = np.degrees(np.arccos(fm.division_rays(src, px)[:, 2]))
+    assert theta.max() > 95.0
+    cam, fit = fm.fit_model(src, "OPENCV_FISHEYE", px)
+    assert cam.model.name == "OPENCV_FISHEYE" and fit["max_theta_deg"] == pytest.approx(theta.max())
+    angles = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", fm.model_rays(cam, px), fm.division_rays(src, px)),
+                                          -1, 1)))
+    beyond = theta > 90.0
+    assert beyond.sum() > 500
+    assert angles[beyond].mean() < 0.03 and angles.max() < 0.1
+    # The identity behind it: pycolmap's own projection of the fitted camera agrees below 90°.
+    below = theta < 80.0
+    back = np.asarray(cam.img_from_cam(fm.model_rays(cam, px[below])), dtype=float)
+    assert np.abs(back - px[below]).max() < 1e-6
+    # Without the identity COLMAP's model stops at 90°: a simpler model is fitted only there.
+    _, fit_fisheye = fm.fit_model(src, "FISHEYE", px)
+    _, fit_tan = fm.fit_model(src, "RAD_TAN_THIN_PRISM_FISHEYE", px)
+    assert fit_fisheye["max_theta_deg"] > 95.0 and fit_tan["max_theta_deg"] <= fm.MAX_COLMAP_THETA_DEG
+
+
+def test_the_ray_fit_of_an_equidistant_lens_is_exact_where_division_is_not():
+    true = pycolmap.Camera(model="OPENCV_FISHEYE", width=640, height=480, params=[290, 290, 320, 240, 0, 0, 0, 0])
+    div = _division(294.561, -0.38342)
+    px = fm.disc_pixels(div)
+    simple, _ = fm.fit_model(div, "SIMPLE_FISHEYE", px)
+    assert simple.params[0] == pytest.approx(290.0, rel=0.005)  # r = f θ: the division fit's rays, in f θ
+    assert np.mean(report.ray_angle_errors_deg(div, true, px)) == pytest.approx(0.134, abs=0.01)
+
+
+# ----------------------------------------------------------------- auto
+
+
+def test_auto_keeps_the_division_camera_of_a_division_lens(room_model):
+    model, cache, po = room_model
+    before = copy.deepcopy(model)
+    final, info = fm.upgrade_model(model, cache, po, "auto", seed=0)
+    cam = info["cameras"]["1"]
+    assert cam["model"] == "SIMPLE_DIVISION" and final.camera(1).model.name == "SIMPLE_DIVISION"
+    assert set(cam["candidates"]) == set(fm.AUTO_CANDIDATES)
+    assert info["num_held_out_points"] == round(fm.HELD_OUT_FRACTION * before.num_points3D())
+    assert model.camera(1).params.tolist() == before.camera(1).params.tolist()  # the input is not changed
+    assert report.ground_truth_errors(final, ROOM / "ground_truth")["ray_angle_error_deg_mean"] < 0.02
+
+
+def test_auto_upgrades_the_camera_of_a_fisheye_lens(courtyard_model):
+    model, cache, po = courtyard_model
+    final, info = fm.upgrade_model(model, cache, po, "auto", seed=0)
+    cam = info["cameras"]["1"]
+    held = {m: c["held_out_error_px"] for m, c in cam["candidates"].items()}
+    assert cam["model"] == "OPENCV_FISHEYE" and final.camera(1).model.name == "OPENCV_FISHEYE"
+    assert held["OPENCV_FISHEYE"] < 0.8 * held["SIMPLE_DIVISION"]
+    before = report.ground_truth_errors(model, COURTYARD / "ground_truth")
+    after = report.ground_truth_errors(final, COURTYARD / "ground_truth")
+    assert before["ray_angle_error_deg_mean"] > 0.1
+    assert after["ray_angle_error_deg_mean"] < 0.5 * before["ray_angle_error_deg_mean"]
+    assert after["rotation_error_deg_median"] < 0.5 * before["rotation_error_deg_median"]
+    assert final.num_reg_images() == model.num_reg_images()
+    assert final.num_points3D() >= 0.95 * model.num_points3D()  # re-triangulated with the new camera
+
+
+# ---------------------------------------------------------------- guard
+
+
+def test_an_upgrade_that_overfits_is_refused(room_model):
+    model, cache, po = room_model
+    few = copy.deepcopy(model)
+    for pid in sorted(few.point3D_ids())[40:]:
+        few.delete_point3D(pid)
+    final, info = fm.upgrade_model(few, cache, po, "RAD_TAN_THIN_PRISM_FISHEYE", seed=0)
+    cam = info["cameras"]["1"]
+    assert cam["model"] == "SIMPLE_DIVISION" and final.camera(1).model.name == "SIMPLE_DIVISION"
+    assert cam["reason"].startswith("RAD_TAN_THIN_PRISM_FISHEYE refused")
+
+
+def test_the_guard_refuses_a_drifting_camera_and_no_improvement():
+    entry = {"held_out_error_px": 0.30, "drift": None}
+    base = {"held_out_error_px": 0.31, "drift": None}
+    assert fm._choose({"SIMPLE_DIVISION": base, "OPENCV_FISHEYE": entry}, "OPENCV_FISHEYE")[0] == "OPENCV_FISHEYE"
+    model, why = fm._choose({"SIMPLE_DIVISION": base, "OPENCV_FISHEYE": {**entry, "drift": "focal 300 -> 400 px"}},
+                            "OPENCV_FISHEYE")
+    assert model == "SIMPLE_DIVISION" and "drifted (focal 300 -> 400 px)" in why
+    model, why = fm._choose({"SIMPLE_DIVISION": base, "OPENCV_FISHEYE": {**entry, "held_out_error_px": 0.32}},
+                            "OPENCV_FISHEYE")
+    assert model == "SIMPLE_DIVISION" and "not below" in why
+    # auto: a larger model must win by the margin.
+    close = {"SIMPLE_DIVISION": base, "DIVISION": {**entry, "held_out_error_px": 0.305},
+             "OPENCV_FISHEYE": {**entry, "held_out_error_px": 0.304}}
+    assert fm._choose(close, "auto")[0] == "SIMPLE_DIVISION"
+    a = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
+    b = pycolmap.Camera(model="OPENCV_FISHEYE", width=640, height=480, params=[300, 300, 360, 240, 0, 0, 0, 0])
+    assert "principal point moved 40.0 px" == fm._drift(a, b)
+    b.params = [300, 300, 320, 240, float("nan"), 0, 0, 0]
+    assert fm._drift(a, b) == "non-finite parameters"
