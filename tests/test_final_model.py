@@ -123,8 +123,9 @@ def test_auto_upgrades_the_camera_of_a_fisheye_lens(courtyard_model):
     final, info = fm.upgrade_model(model, cache, po, "auto", seed=0)
     cam = info["cameras"]["1"]
     held = {m: c["held_out_error_px"] for m, c in cam["candidates"].items()}
-    assert cam["model"] == "OPENCV_FISHEYE" and final.camera(1).model.name == "OPENCV_FISHEYE"
-    assert held["OPENCV_FISHEYE"] < 0.8 * held["SIMPLE_DIVISION"]
+    # The lens is equidistant: a Kannala-Brandt model, the one-focal one when it is as good.
+    assert cam["model"] in ("SIMPLE_FISHEYE", "OPENCV_FISHEYE") and final.camera(1).model.name == cam["model"]
+    assert held[cam["model"]] < 0.8 * held["SIMPLE_DIVISION"]
     before = report.ground_truth_errors(model, COURTYARD / "ground_truth")
     after = report.ground_truth_errors(final, COURTYARD / "ground_truth")
     assert before["ray_angle_error_deg_mean"] > 0.1
@@ -158,10 +159,15 @@ def test_the_guard_refuses_a_drifting_camera_and_no_improvement():
     model, why = fm._choose({"SIMPLE_DIVISION": base, "OPENCV_FISHEYE": {**entry, "held_out_error_px": 0.32}},
                             "OPENCV_FISHEYE")
     assert model == "SIMPLE_DIVISION" and "not below" in why
-    # auto: a larger model must win by the margin.
-    close = {"SIMPLE_DIVISION": base, "DIVISION": {**entry, "held_out_error_px": 0.305},
-             "OPENCV_FISHEYE": {**entry, "held_out_error_px": 0.304}}
+    # auto: the fewest parameters within the margin of the lowest error; a drifting model is out.
+    close = {"SIMPLE_FISHEYE": {**entry, "held_out_error_px": 0.6}, "SIMPLE_DIVISION": base,
+             "DIVISION": {**entry, "held_out_error_px": 0.305}, "OPENCV_FISHEYE": {**entry, "held_out_error_px": 0.304}}
     assert fm._choose(close, "auto")[0] == "SIMPLE_DIVISION"
+    close["OPENCV_FISHEYE"]["held_out_error_px"] = 0.2
+    assert fm._choose(close, "auto")[0] == "OPENCV_FISHEYE"
+    close["OPENCV_FISHEYE"]["drift"] = "principal point moved 40.0 px"
+    model, why = fm._choose(close, "auto")
+    assert model == "SIMPLE_DIVISION" and "drifted: principal point" in why
     a = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
     b = pycolmap.Camera(model="OPENCV_FISHEYE", width=640, height=480, params=[300, 300, 360, 240, 0, 0, 0, 0])
     assert "principal point moved 40.0 px" == fm._drift(a, b)

@@ -25,8 +25,8 @@ Per camera, in this order:
    tracks, is left out of every candidate's adjustment; afterwards each is
    re-adjusted with the fitted cameras and poses held and its observations'
    reprojection errors measured (truncated at ``MAX_ERROR_PX``), per camera.
-   ``auto`` walks ``AUTO_CANDIDATES`` from the simplest and moves to a larger
-   model only if it lowers the held-out error by ``AUTO_MARGIN``.
+   ``auto`` takes, of ``AUTO_CANDIDATES``, the one with the fewest parameters
+   whose held-out error is within ``AUTO_MARGIN`` of the lowest.
 4. **Guard.** A camera keeps its division camera when the target does not
    lower its held-out error, or drifts from it (focal beyond
    ``MAX_FOCAL_CHANGE``, principal point beyond ``MAX_PRINCIPAL_POINT_CHANGE``
@@ -57,10 +57,10 @@ __all__ = ["TARGET_MODELS", "FINAL_MODELS", "AUTO_CANDIDATES", "check_final_mode
 TARGET_MODELS = ("SIMPLE_DIVISION", "DIVISION", "SIMPLE_FISHEYE", "FISHEYE", "OPENCV_FISHEYE",
                  "RAD_TAN_THIN_PRISM_FISHEYE")
 FINAL_MODELS = TARGET_MODELS + ("auto",)
-AUTO_CANDIDATES = ("SIMPLE_DIVISION", "DIVISION", "OPENCV_FISHEYE")  # simplest first
+AUTO_CANDIDATES = ("SIMPLE_FISHEYE", "SIMPLE_DIVISION", "DIVISION", "OPENCV_FISHEYE")  # fewest parameters first
 KANNALA_BRANDT = ("SIMPLE_FISHEYE", "FISHEYE", "OPENCV_FISHEYE")
 HELD_OUT_FRACTION = 0.15
-AUTO_MARGIN = 0.03  # the relative held-out improvement a larger model must bring
+AUTO_MARGIN = 0.03  # a model with fewer parameters is kept within this (relative) of the lowest held-out error
 MAX_ERROR_PX = 4.0  # held-out errors are truncated here (COLMAP's filtering bound)
 MAX_COLMAP_THETA_DEG = 89.5  # COLMAP's fisheye models stop at 90°
 MAX_FIT_THETA_DEG = 175.0  # the Kannala–Brandt identity's reach with KB_SCALE = 2
@@ -329,12 +329,16 @@ def _choose(evidence: dict, final_model: str) -> tuple[str, str]:
         why = f"drifted ({new['drift']})" if new["drift"] else (
             f"held-out error {_px(new)} not below the division camera's {_px(base)}")
         return "SIMPLE_DIVISION", f"{final_model} refused: {why}"
-    chosen = "SIMPLE_DIVISION"
-    for model in AUTO_CANDIDATES[1:]:
-        if _better(evidence[model], evidence[chosen], AUTO_MARGIN):
-            chosen = model
-    return chosen, (f"lowest held-out error with a {100 * AUTO_MARGIN:.0f} % margin per added model: "
-                    + ", ".join(f"{m} {_px(evidence[m])}" for m in AUTO_CANDIDATES))
+    usable = [m for m in AUTO_CANDIDATES
+              if evidence[m]["drift"] is None and evidence[m]["held_out_error_px"] is not None]
+    if "SIMPLE_DIVISION" not in usable:
+        return "SIMPLE_DIVISION", "no held-out evidence for the division camera itself"
+    best = min(evidence[m]["held_out_error_px"] for m in usable)
+    chosen = next(m for m in usable if evidence[m]["held_out_error_px"] <= (1.0 + AUTO_MARGIN) * best)
+    return chosen, (f"the fewest parameters within {100 * AUTO_MARGIN:.0f} % of the lowest held-out error: "
+                    + ", ".join(f"{m} {_px(evidence[m])}" + (f" (drifted: {evidence[m]['drift']})"
+                                                              if evidence[m]["drift"] else "")
+                                for m in AUTO_CANDIDATES))
 
 
 def _px(entry: dict) -> str:

@@ -378,23 +378,35 @@ def _estimated_cameras(methods: dict, gt) -> dict:
     return out
 
 
-def _radial_profile_plot(methods: dict, gt) -> str:
+def _radial_profile_plot(methods: dict, gt, clip_deg: float = 1.0) -> str:
     """Per true camera: θ against pixel radius of each method's camera (its
-    model named) beside the true one; a second axis shows the difference."""
+    model named) beside the true one, and below, their difference (clipped
+    at ± ``clip_deg``), where both are defined."""
     cams = _estimated_cameras(methods, gt)
     if not cams:
         return ""
-    fig, axes = _figure(5.0 * len(cams), 4.2, ncols=len(cams))
-    for ax, (tid, by_method) in zip(np.atleast_1d(axes), sorted(cams.items())):
+    _figure()  # the Agg backend
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(cams), figsize=(5.0 * len(cams), 6.5), squeeze=False, sharex="col")
+    for col, (tid, by_method) in enumerate(sorted(cams.items())):
+        top, bottom = axes[0, col], axes[1, col]
         r, theta = radial_profile(gt.camera(tid))
-        ax.plot(r, theta, "k-", lw=2.5, label=f"true ({gt.camera(tid).model.name})")
+        top.plot(r, theta, "k-", lw=2.5, label=f"true ({gt.camera(tid).model.name})")
+        bottom.axhline(0.0, color="k", lw=1.5)
         for k, (method, cam) in enumerate(by_method.items()):
             re, te = radial_profile(cam)
-            ax.plot(re, te, "--", lw=1.3, color=f"C{k}", label=f"{method} ({cam.model.name})")
-        ax.set_xlabel("pixel radius from the principal point (horizontal)")
-        ax.set_ylabel("ray angle θ (°)")
-        ax.set_title(f"true camera {tid}", fontsize=9)
-        ax.legend(fontsize=7)
+            top.plot(re, te, "--", lw=1.3, color=f"C{k}", label=f"{method} ({cam.model.name})")
+            upto = min(re.max(initial=0.0), r.max(initial=0.0))
+            grid = r[r <= upto]
+            diff = np.interp(grid, re, te) - np.interp(grid, r, theta)
+            bottom.plot(grid, np.clip(diff, -clip_deg, clip_deg), "-", lw=1.3, color=f"C{k}", label=method)
+        top.set_ylabel("ray angle θ (°)")
+        top.set_title(f"true camera {tid}", fontsize=9)
+        top.legend(fontsize=7)
+        bottom.set_ylim(-1.05 * clip_deg, 1.05 * clip_deg)
+        bottom.set_ylabel(f"θ − θ_true (°, clipped at ±{clip_deg:g})")
+        bottom.set_xlabel("pixel radius from the principal point (horizontal)")
     return _png(fig)
 
 
