@@ -16,9 +16,11 @@ camera per folder; their ray angle is measured per camera over the lens's image
 circle (rays up to 89° off the axis) and set beside the best division fit of
 that lens over the same pixels, with the rig's own targets: every camera within
 0.15° of its fit, median rotation <= 0.5°, >= 95 % registered. ``--seeds``
-repeats every scene with other seeds.
+repeats every scene with other seeds; ``--final-model`` is our start's
+final camera model (``radialinit.final_model``; default ``SIMPLE_DIVISION``).
 
-    python scripts/bench_colmap.py [--threads 2] [--scenes room_division ...] [--seeds 0 1 2] [--json out.json]
+    python scripts/bench_colmap.py [--threads 2] [--scenes room_division ...] [--seeds 0 1 2]
+        [--final-model auto] [--json out.json]
 """
 
 from __future__ import annotations
@@ -61,11 +63,12 @@ def _regions(info: dict) -> dict | None:
     return {c["camera_id"]: (tuple(c["principal_point"]), c["image_circle_radius_px"]) for c in cams}
 
 
-def run_scene(name: str, image_dir: Path, gt_dir: Path, work: Path, threads: int, seed: int = 0) -> dict:
+def run_scene(name: str, image_dir: Path, gt_dir: Path, work: Path, threads: int, seed: int = 0,
+              final_model: str = "SIMPLE_DIVISION") -> dict:
     info = _scene_info(image_dir)
     regions = _regions(info)
     opts = ci.ReconstructOptions(num_threads=threads, seed=seed, show_progress=False, overwrite=True,
-                                 camera_mode="per-folder" if regions else "single")
+                                 camera_mode="per-folder" if regions else "single", final_model=final_model)
     rep = ci.compare(image_dir, work / f"{name}_seed{seed}", opts, gt_dir)
     gt = pycolmap.Reconstruction(str(gt_dir))
     rows = {}
@@ -80,6 +83,7 @@ def run_scene(name: str, image_dir: Path, gt_dir: Path, work: Path, threads: int
             "ray_angle_error_deg_mean": r.get("ray_angle_error_deg_mean"),
             "runtime_s": r["runtime_s"],
             "fallback": r["init"].get("fallback"),
+            "cameras": {str(c["camera_id"]): c["model"] for c in r.get("cameras") or []},
         }
         sparse = work / f"{name}_seed{seed}" / method / "sparse" / "0"
         if regions and sparse.is_dir():
@@ -115,6 +119,7 @@ def print_table(results: dict) -> None:
                   f"{_fmt(r['mean_reprojection_error_px'], '9.3f')} {_fmt(r['rotation_error_deg_median'], '9.3f')} "
                   f"{_fmt(r['centre_error_rel_median'], '10.4f')} {_fmt(r['ray_angle_error_deg_mean'], '10.3f')} "
                   f"{_fmt(r['runtime_s'], '7.1f')} {_fmt(r['time_ratio_to_colmap'], '8.2f')}  {per_text}"
+                  + (f"  [{' '.join(sorted(set(r['cameras'].values())))}]" if method == "radial" else "")
                   + (f"  (fallback: {r['fallback']})" if r["fallback"] else ""))
     print()
     print("targets for ours (radial):")
@@ -142,6 +147,7 @@ def main() -> None:
     parser.add_argument("--scenes", nargs="*", help="example scenes (default: all)")
     parser.add_argument("--no-excerpt", action="store_true", help="skip the three-view excerpt")
     parser.add_argument("--seeds", type=int, nargs="*", default=[0], help="run every scene with each seed")
+    parser.add_argument("--final-model", default="SIMPLE_DIVISION", help="our start's final camera model")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     parser.add_argument("--keep", type=Path, help="keep the outputs (reports) in this folder")
     args = parser.parse_args()
@@ -157,7 +163,7 @@ def main() -> None:
             for seed in args.seeds:
                 label = scene if len(args.seeds) == 1 else f"{scene} (seed {seed})"
                 results[label] = run_scene(scene, EXAMPLE / scene / "images", EXAMPLE / scene / "ground_truth",
-                                           work, args.threads, seed)
+                                           work, args.threads, seed, args.final_model)
         if not args.no_excerpt and EXCERPT[0] in scenes:
             scene, names = EXCERPT
             images = work / "excerpt_images"
@@ -165,7 +171,8 @@ def main() -> None:
             for n in names:
                 shutil.copyfile(EXAMPLE / scene / "images" / n, images / n)
             label = f"{scene}[{names[0][-6:-4]}-{names[-1][-6:-4]}]"
-            results[label] = run_scene(label, images, EXAMPLE / scene / "ground_truth", work, args.threads)
+            results[label] = run_scene(label, images, EXAMPLE / scene / "ground_truth", work, args.threads,
+                                       final_model=args.final_model)
     finally:
         if args.keep is None:
             shutil.rmtree(work, ignore_errors=True)

@@ -14,12 +14,15 @@ features) and measures, against the set's calibration and poses:
   mean and median;
 
 beside the best one-parameter division fit of the lens over the same pixels
-(the floor of any ``SIMPLE_DIVISION`` calibration). The images are read where
-they are (``boofcv_theta_fisheye``: its 18 verified group-A images, linked into
-a temporary folder); nothing is copied into the project.
+(the floor of any ``SIMPLE_DIVISION`` calibration). ``--final-model`` is our
+start's final camera model (``radialinit.final_model``); ``--colmap-fisheye``
+adds COLMAP's own ``OPENCV_FISHEYE`` start (f = 1.2·max(w, h), no prior) on the
+same features. The images are read where they are (``boofcv_theta_fisheye``:
+its 18 verified group-A images, linked into a temporary folder); nothing is
+copied into the project.
 
     python scripts/bench_realdata.py [--threads 2] [--sets boofcv babelcalib] [--seed 0]
-        [--refine-principal-point] [--json out.json]
+        [--refine-principal-point] [--final-model auto] [--colmap-fisheye] [--json out.json]
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import shutil
 import sys
 import tempfile
 import time
@@ -36,7 +40,8 @@ import numpy as np
 import pycolmap
 
 from radialinit import pipeline, report
-from radialinit.database import quiet_colmap
+from radialinit.database import open_database, quiet_colmap, reverify_pairs
+from radialinit.mapping import colmap_mapping, pipeline_options
 
 ROOT = Path(__file__).resolve().parents[1]
 REALDATA = ROOT.parent / "shared" / "realdata"
@@ -92,7 +97,31 @@ def ray_errors(true_cam, est_rays_fn, width, height, max_theta_deg) -> dict:
     return {"ray_angle_error_deg_mean": float(err.mean()), "ray_angle_error_deg_median": float(np.median(err))}
 
 
-def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, refine_pp: bool = False) -> dict:
+def colmap_fisheye(shared_db: Path, image_dir: Path, work: Path, threads: int, seed: int) -> list:
+    """COLMAP's incremental mapping from its own start with ``OPENCV_FISHEYE``
+    cameras (f = 1.2·max(w, h), no prior, k = 0), on a copy of ``shared_db``."""
+    db = work / "colmap_opencv_fisheye.db"
+    shutil.copyfile(shared_db, db)
+    with open_database(db) as d:
+        for cam in d.read_all_cameras():
+            d.update_camera(pycolmap.Camera.create_from_model_name(cam.camera_id, "OPENCV_FISHEYE",
+                                                                   1.2 * max(cam.width, cam.height), cam.width,
+                                                                   cam.height))
+    reverify_pairs(db, threads, seed)
+    return colmap_mapping(db, pipeline_options(threads, seed, image_dir))
+
+
+def _measured(rec, gt: Path, true_cam, width, height, max_theta) -> dict:
+    errs = report.pose_errors(rec, pycolmap.Reconstruction(str(gt)))
+    row = {k: errs.get(k) for k in ("rotation_error_deg_median", "centre_error_rel_median")}
+    cam = next(iter(rec.cameras.values()))
+    row.update(ray_errors(true_cam, lambda p: report.camera_rays(cam, p), width, height, max_theta))
+    row["camera"] = f"{cam.model.name} " + ", ".join(f"{v:.4g}" for v in cam.params)
+    return row
+
+
+def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, refine_pp: bool = False,
+            final_model: str = "SIMPLE_DIVISION", with_colmap_fisheye: bool = False) -> dict:
     lens = _lens()
     spec = SETS[key]
     base = REALDATA / spec["dir"]
@@ -111,7 +140,7 @@ def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, ref
     width, height = json.loads(cal_json.read_text())["cameras"][spec["camera"]]["width"], \
         json.loads(cal_json.read_text())["cameras"][spec["camera"]]["height"]
     opts = pipeline.ReconstructOptions(num_threads=threads, seed=seed, show_progress=False, overwrite=True,
-                                       refine_principal_point=refine_pp)
+                                       refine_principal_point=refine_pp, final_model=final_model)
     t0 = time.perf_counter()
     rep = pipeline.compare(image_dir, work / key, opts)
     rows = {"best division fit": ray_errors(true_cam, lambda p: fit.unproject(p)[0], width, height, max_theta)}
@@ -121,13 +150,14 @@ def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, ref
                "fallback": r["init"].get("fallback")}
         sparse = work / key / method / "sparse" / "0"
         if sparse.is_dir():
-            rec = pycolmap.Reconstruction(str(sparse))
-            errs = report.pose_errors(rec, pycolmap.Reconstruction(str(gt)))
-            row.update({k: errs.get(k) for k in ("rotation_error_deg_median", "centre_error_rel_median")})
-            cam = next(iter(rec.cameras.values()))
-            row.update(ray_errors(true_cam, lambda p: report.camera_rays(cam, p), width, height, max_theta))
-            row["camera"] = f"{cam.model.name} " + ", ".join(f"{v:.4g}" for v in cam.params)
+            row.update(_measured(pycolmap.Reconstruction(str(sparse)), gt, true_cam, width, height, max_theta))
         rows[method] = row
+    if with_colmap_fisheye:
+        models = colmap_fisheye(work / key / "database.db", image_dir, work, threads, seed)
+        row = {"registered": f"{models[0].num_reg_images() if models else 0}/{len(names)}", "fallback": None}
+        if models:
+            row.update(_measured(models[0], gt, true_cam, width, height, max_theta))
+        rows["colmap OPENCV_FISHEYE"] = row
     rows["_runtime_s"] = time.perf_counter() - t0
     return rows
 
@@ -158,6 +188,9 @@ def main() -> None:
     parser.add_argument("--max-theta", type=float, default=90.0, help="largest true ray angle evaluated (deg)")
     parser.add_argument("--refine-principal-point", action="store_true",
                         help="free the principal points without an image circle (radialinit's option)")
+    parser.add_argument("--final-model", default="SIMPLE_DIVISION", help="our start's final camera model")
+    parser.add_argument("--colmap-fisheye", action="store_true",
+                        help="add COLMAP's own OPENCV_FISHEYE start (no prior) on the same features")
     parser.add_argument("--keep", type=Path, help="keep the outputs here")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     args = parser.parse_args()
@@ -166,8 +199,8 @@ def main() -> None:
     if not REALDATA.is_dir():
         sys.exit(f"no real data at {REALDATA}")
     work = args.keep or Path(tempfile.mkdtemp(prefix="bench_realdata_"))
-    results = {k: run_set(k, work, args.threads, args.seed, args.max_theta, args.refine_principal_point)
-               for k in args.sets}
+    results = {k: run_set(k, work, args.threads, args.seed, args.max_theta, args.refine_principal_point,
+                          args.final_model, args.colmap_fisheye) for k in args.sets}
     print_table(results)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
