@@ -20,7 +20,7 @@ Per camera, in this order:
    :mod:`radialinit.mapping` runs it), staged: the focal lengths first, the
    distortion then, the principal point last and only for cameras whose
    principal point no image circle gave, and only if that lowers their
-   held-out error.
+   held-out error by ``PRINCIPAL_POINT_MARGIN``.
 3. **Evidence.** A seeded ``HELD_OUT_FRACTION`` of the 3-D points, with their
    tracks, is left out of every candidate's adjustment; afterwards each is
    re-adjusted with the fitted cameras and poses held and its observations'
@@ -61,6 +61,9 @@ AUTO_CANDIDATES = ("SIMPLE_FISHEYE", "SIMPLE_DIVISION", "DIVISION", "OPENCV_FISH
 KANNALA_BRANDT = ("SIMPLE_FISHEYE", "FISHEYE", "OPENCV_FISHEYE")
 HELD_OUT_FRACTION = 0.15
 AUTO_MARGIN = 0.03  # a model with fewer parameters is kept within this (relative) of the lowest held-out error
+# Freeing a principal point must lower its camera's held-out error by this (relative): on a 3-view
+# excerpt a 0.6 % gain moved it 1.6 px off the truth (ray error 0.10° -> 0.35°).
+PRINCIPAL_POINT_MARGIN = 0.03
 MAX_ERROR_PX = 4.0  # held-out errors are truncated here (COLMAP's filtering bound)
 MAX_COLMAP_THETA_DEG = 89.5  # COLMAP's fisheye models stop at 90°
 MAX_FIT_THETA_DEG = 175.0  # the Kannala–Brandt identity's reach with KB_SCALE = 2
@@ -152,13 +155,13 @@ def fit_model(source, model: str, pixels) -> tuple[pycolmap.Camera, dict]:
     ``source`` at ``pixels`` (least squares on unit-ray differences; the
     principal point kept). Pixels whose division ray is beyond what the target
     can represent (``MAX_COLMAP_THETA_DEG``, or ``MAX_FIT_THETA_DEG`` for
-    Kannala–Brandt) are left out. Returns the camera and its fit:
-    ``ray_error_deg_mean``, ``ray_error_deg_max``, ``max_theta_deg`` (the
-    largest ray angle fitted), ``num_pixels``."""
+    Kannala–Brandt and ``SIMPLE_DIVISION`` itself) are left out. Returns the
+    camera and its fit: ``ray_error_deg_mean``, ``ray_error_deg_max``,
+    ``max_theta_deg`` (the largest ray angle fitted), ``num_pixels``."""
     check_final_model(model)
     target = division_rays(source, pixels)
     theta = np.degrees(np.arccos(np.clip(target[:, 2], -1.0, 1.0)))
-    reach = MAX_FIT_THETA_DEG if model in KANNALA_BRANDT else MAX_COLMAP_THETA_DEG
+    reach = MAX_FIT_THETA_DEG if model in KANNALA_BRANDT + ("SIMPLE_DIVISION",) else MAX_COLMAP_THETA_DEG
     keep = theta <= reach
     px, target = np.asarray(pixels, dtype=float)[keep], target[keep]
     cam = _initial_camera(source, model)
@@ -391,7 +394,7 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
         with_pp = evaluate_model(rec, held, models, circles, pp, threads)
         for cid in pp:
             without = cameras[cid]["candidates"][models[cid]]
-            cameras[cid]["principal_point_refined"] = _better(with_pp[cid], without, 0.0)
+            cameras[cid]["principal_point_refined"] = _better(with_pp[cid], without, PRINCIPAL_POINT_MARGIN)
             cameras[cid]["principal_point_evidence"] = with_pp[cid]
     final = _final(rec, cache, options, cameras, circles)
     info = {"requested": final_model, "held_out_fraction": HELD_OUT_FRACTION, "seed": seed,
