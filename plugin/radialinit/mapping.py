@@ -181,7 +181,8 @@ def _refined(reconstruction, cache, options, constant_cameras, free_principal_po
     return rec
 
 
-def iterative_refinement(rec, cache, options, refine_principal_point: bool = False, max_refinements: int = 10) -> None:
+def iterative_refinement(rec, cache, options, refine_principal_point: bool = False,
+                         max_refinements: int = 10) -> None:
     """COLMAP's iterative global refinement of ``rec`` in place (re-triangulation,
     track completion and merging, global BA with f and the distortion free,
     filtering, until it settles); ``options`` are the mapping's own."""
