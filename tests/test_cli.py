@@ -136,7 +136,7 @@ def test_compare_writes_the_report(short_run, tmp_path):
     ours = report["methods"]["radial"]
     assert ours["ray_angle_error_deg_mean"] < 0.3 and ours["num_registered_images"] == 3
     page = (out / "report.html").read_text()
-    assert "<table>" in page and page.count("data:image/png;base64,") == 3
+    assert "<table>" in page and page.count("data:image/png;base64,") == 4
     for name in report["methods"]:
         assert (out / name / "summary.json").is_file()
     res = _run("compare", images, tmp_path / "cmp2", "--ground-truth", tmp_path / "nowhere", "--quiet")

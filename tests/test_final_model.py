@@ -2,6 +2,7 @@
 of ``auto`` on a division and on a fisheye scene, the guard, bad names."""
 
 import copy
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +10,7 @@ import pycolmap
 import pytest
 
 from radialinit import final_model as fm
-from radialinit import mapping, report
+from radialinit import mapping, pipeline, report
 from radialinit.cli import _options, build_parser
 from radialinit.database import extract_and_match, quiet_colmap, reverify_pairs, write_cameras
 from radialinit.pipeline import ReconstructOptions
@@ -173,3 +174,21 @@ def test_the_guard_refuses_a_drifting_camera_and_no_improvement():
     assert "principal point moved 40.0 px" == fm._drift(a, b)
     b.params = [300, 300, 320, 240, float("nan"), 0, 0, 0]
     assert fm._drift(a, b) == "non-finite parameters"
+
+
+# ------------------------------------------------------------- pipeline
+
+
+def test_reconstruct_with_auto_writes_the_final_cameras_and_their_evidence(tmp_path):
+    images = tmp_path / "images"
+    images.mkdir()
+    for i in (3, 4, 5):
+        shutil.copyfile(COURTYARD / "images" / f"courtyard_{i:02d}.jpg", images / f"courtyard_{i:02d}.jpg")
+    opts = ReconstructOptions(num_threads=THREADS, seed=0, show_progress=False, final_model="auto")
+    summary = pipeline.reconstruct(images, tmp_path / "out", opts)
+    (evidence,) = summary["init"]["final_model"]
+    cam = evidence["cameras"]["1"]
+    assert evidence["requested"] == "auto" and set(cam["candidates"]) == set(fm.AUTO_CANDIDATES)
+    assert summary["cameras"][0]["model"] == cam["model"] != "SIMPLE_DIVISION"
+    assert pycolmap.Reconstruction(str(tmp_path / "out" / "sparse" / "0")).camera(1).model.name == cam["model"]
+    assert "final camera model (auto)" in summary["init"]["timings_s"]

@@ -98,7 +98,7 @@ def test_end_to_end_outputs_on_disk(courtyard_report):
     out, rep = courtyard_report
     assert not (out / outputs.INCOMPLETE_MARKER).exists() and not (out / outputs.STAGING_DIR).exists()
     assert json.loads((out / "report.json").read_text())["methods"].keys() == rep["methods"].keys()
-    assert (out / "report.html").read_text().count("data:image/png;base64,") == 3  # λ votes, preview, centres
+    assert (out / "report.html").read_text().count("data:image/png;base64,") == 4  # + radial profiles
     for name in pipeline.INIT_METHODS:
         summary = json.loads((out / name / "summary.json").read_text())
         for key in ("num_images", "num_registered_images", "num_points3D", "mean_reprojection_error_px",

@@ -100,7 +100,7 @@ def test_report_with_ground_truth_renders_in_chromium(tmp_path):
     gt_dir.mkdir()
     gt.write_text(str(gt_dir))
     report.write_report(tmp_path, image_dir, methods, gt, ground_truth_path=gt_dir)
-    _check_page(tmp_path / "report.html", tmp_path, 3)
+    _check_page(tmp_path / "report.html", tmp_path, 4)  # λ votes, preview, centres, radial profiles
 
 
 def test_report_without_ground_truth_and_a_failed_method_renders_in_chromium(tmp_path):
