@@ -139,7 +139,7 @@ def test_compare_writes_the_report(short_run, tmp_path):
     pp = json.loads((out / "radial" / "summary.json").read_text())["init"]["principal_point_refinement"]
     assert pp["mode"] == "auto" and pp["candidates"] == [1] and pp["freed"] == []
     page = (out / "report.html").read_text()
-    assert "<table>" in page and page.count("data:image/png;base64,") == 3
+    assert "<table>" in page and page.count("data:image/png;base64,") == 4
     for name in report["methods"]:
         assert (out / name / "summary.json").is_file()
     res = _run("compare", images, tmp_path / "cmp2", "--ground-truth", tmp_path / "nowhere", "--quiet")

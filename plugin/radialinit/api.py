@@ -59,10 +59,10 @@ def incremental_mapping(database_path, image_path, output_path, options=None) ->
         ``<i>/`` folders are refused unless ``options.overwrite``, which
         removes them.
     options : radialinit.ReconstructOptions, optional
-        ``init``, ``focal_prior``, ``num_threads``, ``seed``, the thresholds,
-        ``show_progress``, ``overwrite``, ``skip_unreadable``,
-        ``modify_input_database`` and ``features`` (for features and
-        matches the database lacks) apply.
+        ``init``, ``focal_prior``, ``final_model``, ``num_threads``, ``seed``, the
+        thresholds, ``show_progress``, ``overwrite``, ``skip_unreadable``,
+        ``modify_input_database`` and ``features`` (for features and matches
+        the database lacks) apply.
 
     Returns
     -------

@@ -46,8 +46,13 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--refine-principal-point", action=argparse.BooleanOptionalAction, default=None,
                    help="our start, for every camera whose image circle did not give its principal point: "
                         "always free it in the final refinement (--refine-principal-point) or never "
-                        "(--no-refine-principal-point); by default it is freed and kept only if that lowers "
-                        "the mean reprojection error by 1 %%")
+                        "(--no-refine-principal-point); by default it is freed and kept only where the data "
+                        "determines it (a shift of at least 3 standard deviations and a 1 %% lower mean "
+                        "reprojection error)")
+    p.add_argument("--final-model", default="SIMPLE_DIVISION", metavar="MODEL",
+                   help="our start: the model of the final cameras, upgraded from the calibrated division camera "
+                        "after mapping: SIMPLE_DIVISION (default), DIVISION, SIMPLE_FISHEYE, FISHEYE, OPENCV_FISHEYE, "
+                        "RAD_TAN_THIN_PRISM_FISHEYE, or auto (chosen per camera by held-out observations)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace an earlier run in OUTPUT_DIR (refused otherwise; a folder marked INCOMPLETE "
                         "by an interrupted run is always replaced)")
@@ -133,6 +138,7 @@ def _options(args, init: str = "radial"):
         num_threads=args.threads,
         seed=args.seed,
         refine_principal_point=args.refine_principal_point,
+        final_model=args.final_model,
         show_progress=not args.quiet,
         overwrite=args.overwrite,
         skip_unreadable=args.skip_unreadable,
