@@ -30,7 +30,7 @@ endif()
 option(RADIALINIT_NATIVE "Compile with -march=native (never for distributed wheels)" OFF)
 option(RADIALINIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RADIALINIT_BENCHMARK_VARIANTS
-       "Also build the benchmark-only solver variants (_small, _std, _seed, _tuned, _unpolished)" OFF)
+       "Also build the benchmark-only solver variants (_small, _std, _seed, _tuned, _unpolished, _unscaled)" OFF)
 set(RADIALINIT_PYTHON "AUTO" CACHE STRING
     "Build the Python extension module _core: ON, OFF, or AUTO (ON in a pip build, else if pybind11 is found)")
 set_property(CACHE RADIALINIT_PYTHON PROPERTY STRINGS AUTO ON OFF)

@@ -15,6 +15,7 @@ int main() {
   // name -> (bound on the median log10 λ error, bound on the share above 1e-6)
   const std::map<std::string, std::pair<double, double>> bounds = {
       {"f_l1l2_9pt_small", {-10.0, 0.2}}, {"f_l1l2_9pt_std", {-10.0, 0.2}},
+      {"f_l1l2_9pt_unscaled", {-10.0, 0.05}}, {"f_l_8pt_unscaled", {-12.0, 0.04}},
       {"e_l_6pt_unpolished", {-8.0, 0.2}}, {"e_l_6pt_std", {-12.0, 0.1}},
       {"e_l_6pt_tuned", {-12.0, 0.1}},     {"e_l_6pt_seed", {-12.0, 0.1}},
       {"f_l_8pt_unpolished", {-9.0, 0.12}}, {"f_l_8pt_std", {-12.0, 0.04}},

@@ -80,8 +80,8 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
                bool polish, RadialSolutions* out) {
   out->clear();
   Eigen::Matrix<double, 6, 9> G;
-  QuarterTurns turns;
-  if (!eliminate_one_lambda<6>(x1, x2, &G, &turns)) return 0;
+  ImageFrame frame;
+  if (!eliminate_one_lambda<6>(x1, x2, &G, &frame)) return 0;
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
@@ -91,7 +91,7 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
     Eigen::Matrix3d E;
     E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
         -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), x(0), x(1), x(2), 1.0;
-    E = turns.undo(E);
+    E = frame.undo(E);
     if (!E.allFinite()) continue;
     double lambda = x(3);
     if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);

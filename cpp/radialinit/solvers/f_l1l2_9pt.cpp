@@ -2,10 +2,14 @@
 // Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ_i r²), F33 = 1; the derivation of
 // the four equations in x = (F31, F32, λ1, λ2) is in
 // scripts/templategen/problems/f_l1l2_9pt.py (the same steps, over Z_p).
+#include <cmath>
+
 #include <Eigen/Dense>
 
 #include "radialinit/poly/elimination_template.h"
 #include "radialinit/poly/polynomial.h"
+#include "radialinit/solvers/coordinate_scale.h"
+#include "radialinit/solvers/image_frame.h"
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/f_l1l2_9pt.h"
@@ -31,21 +35,15 @@ const MonomialSpace& space() {
 constexpr int kGMonomials[7][4] = {{0, 1, 0, 1}, {0, 0, 1, 1}, {1, 0, 0, 0}, {0, 1, 0, 0},
                                    {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}};
 
-// The 9×16 epipolar system in the order [F11, F12, F21, F22, F13λ1, F13,
-// F23λ1, F23, F31λ2 | F32λ2, λ1λ2, F31, F32, λ1, λ2, 1], G–J eliminated: the
-// rows of G hold g_1..g_9 (eq 12). False if the 9×9 block is singular.
-bool eliminate_epipolar(const Points2& x1, const Points2& x2, Eigen::Matrix<double, 9, 7>* G) {
-  Eigen::Matrix<double, 9, 16> A;
-  for (int i = 0; i < 9; ++i) {
-    const double a = x1[i](0), b = x1[i](1), c = x2[i](0), d = x2[i](1);
-    const double r1 = a * a + b * b, r2 = c * c + d * d;
-    A.row(i) << c * a, c * b, d * a, d * b, c * r1, c, d * r1, d, r2 * a, r2 * b, r1 * r2, a, b,
-        r1, r2, 1.0;
-  }
-  const Eigen::FullPivLU<Eigen::Matrix<double, 9, 9>> lu(A.leftCols<9>());
-  if (lu.rank() < 9) return false;
-  *G = lu.solve(A.rightCols<7>());
-  return G->allFinite();
+// One correspondence's row of the 9×16 epipolar system in the order [F11, F12,
+// F21, F22, F13λ1, F13, F23λ1, F23, F31λ2 | F32λ2, λ1λ2, F31, F32, λ1, λ2, 1];
+// G–J eliminated, the rows of G hold g_1..g_9 (eq 12).
+Eigen::Matrix<double, 1, 16> epipolar_row(const Point2& x1, const Point2& x2) {
+  const double a = x1(0), b = x1(1), c = x2(0), d = x2(1);
+  const double r1 = a * a + b * b, r2 = c * c + d * d;
+  Eigen::Matrix<double, 1, 16> row;
+  row << c * a, c * b, d * a, d * b, c * r1, c, d * r1, d, r2 * a, r2 * b, r1 * r2, a, b, r1, r2, 1.0;
+  return row;
 }
 
 std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 9, 7>& G) {
@@ -76,11 +74,14 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
   return eqs;
 }
 
-int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2,
+// `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h).
+int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2, bool rescale,
                RadialSolutions* out) {
   out->clear();
+  const CoordinateScale scale(x1, x2, rescale);
   Eigen::Matrix<double, 9, 7> G;
-  if (!eliminate_epipolar(x1, x2, &G)) return 0;
+  ImageFrame frame;
+  if (!eliminate_in_best_frame<9, 16>(scale.scaled(x1), scale.scaled(x2), epipolar_row, &G, &frame)) return 0;
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
@@ -94,8 +95,11 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
     F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
         -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), -g[7].evaluate(x.data()), x(0), x(1),
         1.0;
-    if (!F.allFinite()) continue;
-    out->push_back({canonical_matrix(F), x(2), x(3)});
+    // Scaled back, a solution of far-out coordinates (ρ ≪ 1 or ≫ 1) can overflow.
+    F = scale.matrix(frame.undo(F));
+    const double l1 = scale.lambda(x(2)), l2 = scale.lambda(x(3));
+    if (!F.allFinite() || !std::isfinite(l1) || !std::isfinite(l2)) continue;
+    out->push_back({canonical_matrix(F), frame.swap ? l2 : l1, frame.swap ? l1 : l2});
   }
   return static_cast<int>(out->size());
 }
@@ -104,19 +108,24 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
 
 int f_l1l2_9pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt::data(), space());
-  return solve_with(solver, x1, x2, out);
+  return solve_with(solver, x1, x2, true, out);
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
+int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt::data(), space());
+  return solve_with(solver, x1, x2, false, out);
+}
+
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_std::data(), space());
-  return solve_with(solver, x1, x2, out);
+  return solve_with(solver, x1, x2, true, out);
 }
 
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_small::data(), space());
-  return solve_with(solver, x1, x2, out);
+  return solve_with(solver, x1, x2, true, out);
 }
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS

@@ -2,10 +2,13 @@
 // CVPR 2007), 16 solutions. Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ r²),
 // F33 = 1; the derivation of the three equations in x = (F31, F32, λ) is in
 // scripts/templategen/problems/f_l_8pt.py (the same steps, over Z_p).
+#include <cmath>
+
 #include <Eigen/Dense>
 
 #include "radialinit/poly/elimination_template.h"
 #include "radialinit/poly/polynomial.h"
+#include "radialinit/solvers/coordinate_scale.h"
 #include "radialinit/solvers/one_lambda_epipolar.h"
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
@@ -52,12 +55,16 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
 // Polishing iterations (Gauss-Newton on the original constraints) per solution.
 constexpr int kPolishIterations = 3;
 
+// `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h);
+// the polishing runs on them too.
 int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2,
-               bool polish, RadialSolutions* out) {
+               bool polish, bool rescale, RadialSolutions* out) {
   out->clear();
+  const CoordinateScale scale(x1, x2, rescale);
+  const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
   Eigen::Matrix<double, 8, 7> G;
-  QuarterTurns turns;
-  if (!eliminate_one_lambda<8>(x1, x2, &G, &turns)) return 0;
+  ImageFrame frame;
+  if (!eliminate_one_lambda<8>(y1, y2, &G, &frame)) return 0;
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
@@ -67,10 +74,14 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
     F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
         -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), -g[7].evaluate(x.data()), x(0), x(1),
         1.0;
-    F = turns.undo(F);
+    F = frame.undo(F);
     if (!F.allFinite()) continue;
-    double lambda = x(2);
-    if (polish) refine_one_lambda(x1, x2, false, kPolishIterations, &F, &lambda);
+    double mu = x(2);
+    if (polish) refine_one_lambda(y1, y2, false, kPolishIterations, &F, &mu);
+    // Scaled back, a solution of far-out coordinates (ρ ≪ 1 or ≫ 1) can overflow.
+    F = scale.matrix(F);
+    const double lambda = scale.lambda(mu);
+    if (!F.allFinite() || !std::isfinite(lambda)) continue;
     out->push_back({canonical_matrix(F), lambda, lambda});
   }
   return static_cast<int>(out->size());
@@ -80,19 +91,24 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
 
 int f_l_8pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  return solve_with(solver, x1, x2, true, true, out);
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
+int f_l_8pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
+  return solve_with(solver, x1, x2, true, false, out);
+}
+
 int f_l_8pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
-  return solve_with(solver, x1, x2, false, out);
+  return solve_with(solver, x1, x2, false, true, out);
 }
 
 int f_l_8pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l_8pt_std::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  return solve_with(solver, x1, x2, true, true, out);
 }
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS

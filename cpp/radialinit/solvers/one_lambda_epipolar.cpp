@@ -14,22 +14,6 @@ Eigen::Matrix<double, 1, 15> one_lambda_epipolar_row(const Point2& x1, const Poi
 
 namespace {
 
-// x turned by k quarter turns counter-clockwise.
-Point2 quarter_turn(const Point2& x, int k) {
-  switch (k & 3) {
-    case 1: return Point2(-x(1), x(0));
-    case 2: return Point2(-x(0), -x(1));
-    case 3: return Point2(x(1), -x(0));
-    default: return x;
-  }
-}
-
-Eigen::Matrix3d turn_matrix(int k) {
-  Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
-  T.topLeftCorner<2, 2>() << quarter_turn(Point2(1, 0), k), quarter_turn(Point2(0, 1), k);
-  return T;
-}
-
 using Residuals = Eigen::Matrix<double, Eigen::Dynamic, 1>;
 using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, 10>;  // 9 entries of M, then λ
 
@@ -76,14 +60,6 @@ void linearize(const Points2& x1, const Points2& x2, bool essential, const Eigen
 }
 
 }  // namespace
-
-Point2 QuarterTurns::turn1(const Point2& x) const { return quarter_turn(x, k1); }
-Point2 QuarterTurns::turn2(const Point2& x) const { return quarter_turn(x, k2); }
-
-// u_i' = T_i u_i, so u2ᵀ M u1 = u2'ᵀ (T2 M T1ᵀ) u1' and M = T2ᵀ M' T1.
-Eigen::Matrix3d QuarterTurns::undo(const Eigen::Matrix3d& M_turned) const {
-  return turn_matrix(k2).transpose() * M_turned * turn_matrix(k1);
-}
 
 void refine_one_lambda(const Points2& x1, const Points2& x2, bool essential, int iterations,
                        Eigen::Matrix3d* M, double* lambda) {

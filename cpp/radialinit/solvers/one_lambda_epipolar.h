@@ -1,10 +1,11 @@
 // Shared steps of the single-λ minimal solvers with M33 = 1 (e_l_6pt, f_l_8pt):
 // the epipolar system, its Gauss–Jordan elimination in a well-conditioned
-// frame, and root polishing on the original constraints.
+// frame (image_frame.h), and root polishing on the original constraints.
 #pragma once
 
 #include <Eigen/Dense>
 
+#include "radialinit/solvers/image_frame.h"
 #include "radialinit/types.h"
 
 namespace radialinit {
@@ -14,41 +15,12 @@ namespace radialinit {
 // M32, λ, 1]; this is one correspondence's row.
 Eigen::Matrix<double, 1, 15> one_lambda_epipolar_row(const Point2& x1, const Point2& x2);
 
-// Quarter turns of each image about the distortion centre: they keep the
-// division model (r is unchanged) and M33, and map M to T2 M T1ᵀ with
-// T_i = diag(R(k_i · 90°), 1), exactly in floating point.
-struct QuarterTurns {
-  int k1 = 0, k2 = 0;
-  Point2 turn1(const Point2& x) const;
-  Point2 turn2(const Point2& x) const;
-  // M of the original images from M of the turned ones.
-  Eigen::Matrix3d undo(const Eigen::Matrix3d& M_turned) const;
-};
-
 // Gauss–Jordan elimination of the first K columns of the K×15 epipolar system
-// (rows of G: the g_i of the seed's eqs 12/18 on the last 15 − K monomials),
-// in the quarter-turned frame whose leading K×K block is best conditioned
-// (the elimination is where ill-conditioned samples lose their digits); the
-// frame is returned in *turns. False if every block is singular.
+// in the best-conditioned frame (image_frame.h).
 template <int K>
 bool eliminate_one_lambda(const Points2& x1, const Points2& x2, Eigen::Matrix<double, K, 15 - K>* G,
-                          QuarterTurns* turns) {
-  // A half turn of either image only flips the signs of leading columns, which
-  // leaves the conditioning alone: one or no quarter turn per image suffices.
-  Eigen::FullPivLU<Eigen::Matrix<double, K, K>> lu, best_lu;
-  Eigen::Matrix<double, K, 15> A, best;
-  double best_rcond = 0.0;
-  for (int k1 = 0; k1 < 2; ++k1)
-    for (int k2 = 0; k2 < 2; ++k2) {
-      const QuarterTurns q{k1, k2};
-      for (int i = 0; i < K; ++i) A.row(i) = one_lambda_epipolar_row(q.turn1(x1[i]), q.turn2(x2[i]));
-      lu.compute(A.template leftCols<K>());
-      const double rcond = lu.rcond();
-      if (rcond > best_rcond) best_rcond = rcond, best = A, best_lu = lu, *turns = q;
-    }
-  if (!(best_rcond > 1e-14)) return false;
-  *G = best_lu.solve(best.template rightCols<15 - K>());
-  return G->allFinite();
+                          ImageFrame* frame) {
+  return eliminate_in_best_frame<K, 15>(x1, x2, one_lambda_epipolar_row, G, frame);
 }
 
 // Gauss–Newton on the original constraints of a single-λ epipolar problem:

@@ -13,6 +13,8 @@ const std::vector<SolverInfo>& solver_table() {
       {"f_l1l2_9pt", 9, false, 24, false, false, f_l1l2_9pt,
        "F + lambda1 + lambda2, minimal 9-point Groebner-basis solver (seed 4.1): seed template, basis selection, F33 = 1"},
 #if RADIALINIT_BENCHMARK_VARIANTS
+      {"f_l1l2_9pt_unscaled", 9, false, 24, false, false, f_l1l2_9pt_unscaled,
+       "f_l1l2_9pt without the per-instance rescaling of the coordinates; for benchmarking"},
       {"f_l1l2_9pt_small", 9, false, 24, false, false, f_l1l2_9pt_small,
        "f_l1l2_9pt on a reduced template (greedy row removal), basis selection; for benchmarking"},
       {"f_l1l2_9pt_std", 9, false, 24, false, false, f_l1l2_9pt_std,
@@ -41,6 +43,8 @@ const std::vector<SolverInfo>& solver_table() {
       {"f_l_8pt", 8, false, 16, false, true, f_l_8pt,
        "F + lambda with det F = 0, minimal 8-point Groebner-basis solver (Kukelova & Pajdla 2007): reduced template, basis selection, polished roots"},
 #if RADIALINIT_BENCHMARK_VARIANTS
+      {"f_l_8pt_unscaled", 8, false, 16, false, true, f_l_8pt_unscaled,
+       "f_l_8pt without the per-instance rescaling of the coordinates; for benchmarking"},
       {"f_l_8pt_unpolished", 8, false, 16, false, true, f_l_8pt_unpolished,
        "f_l_8pt without the final Gauss-Newton polishing of each solution; for benchmarking"},
       {"f_l_8pt_std", 8, false, 16, false, true, f_l_8pt_std,
@@ -53,7 +57,7 @@ const std::vector<SolverInfo>& solver_table() {
 bool benchmark_variants_built() { return RADIALINIT_BENCHMARK_VARIANTS != 0; }
 
 bool is_benchmark_variant(const std::string& name) {
-  for (const char* suffix : {"_std", "_seed", "_tuned", "_small", "_unpolished"}) {
+  for (const char* suffix : {"_std", "_seed", "_tuned", "_small", "_unpolished", "_unscaled"}) {
     const std::string s(suffix);
     if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) return true;
   }

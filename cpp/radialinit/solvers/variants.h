@@ -10,7 +10,10 @@
 namespace radialinit {
 
 #if RADIALINIT_BENCHMARK_VARIANTS
+// _unscaled (the F solvers): without the per-instance rescaling of the
+// coordinates (coordinate_scale.h).
 // f_l1l2_9pt variants: _small: reduced template; _std: reduced, fixed basis.
+int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
@@ -22,6 +25,7 @@ int e_l_6pt_tuned(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
 // f_l_8pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed basis.
+int f_l_8pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l_8pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l_8pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
 #endif
