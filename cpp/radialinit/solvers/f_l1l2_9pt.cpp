@@ -81,7 +81,10 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
   const CoordinateScale scale(x1, x2, rescale);
   Eigen::Matrix<double, 9, 7> G;
   ImageFrame frame;
-  if (!eliminate_in_best_frame<9, 16>(scale.scaled(x1), scale.scaled(x2), epipolar_row, &G, &frame)) return 0;
+  // The block holds F31λ2 but not F32λ2: the first image's quarter turn matters.
+  if (!eliminate_in_best_frame<9, 16>(scale.scaled(x1), scale.scaled(x2), epipolar_row, TurnedImage::kFirst, &G,
+                                      &frame))
+    return 0;
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();

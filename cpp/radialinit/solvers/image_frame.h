@@ -27,20 +27,27 @@ struct ImageFrame {
   Eigen::Matrix3d undo(const Eigen::Matrix3d& M_frame) const;
 };
 
+// The image of the frame whose quarter turn moves monomials into or out of
+// the eliminated block (the other's only permutes the block's columns and flips
+// signs, which leaves its conditioning alone).
+enum class TurnedImage { kNone, kFirst, kSecond };
+
 // Gauss–Jordan elimination of the first K columns of the K×C epipolar system
 // whose row for a correspondence (p, q) of the frame is row(p, q) (rows of G:
-// the g_i of the seed's eqs 12/18 on the last C − K monomials), in the frame of
-// the 8 (swap, k1, k2 ∈ {0, 1}; half turns only flip signs) whose leading K×K
-// block is best conditioned; the frame is returned in *frame. False if every
-// block is singular.
+// the g_i of the seed's eqs 12/18 on the last C − K monomials), in the frame
+// whose leading K×K block is best conditioned: the images swapped or not, and
+// the `turned` image turned by a quarter turn or not (half turns only flip
+// signs); the frame is returned in *frame. False if every block is singular.
 template <int K, int C, typename Row>
-bool eliminate_in_best_frame(const Points2& x1, const Points2& x2, Row row, Eigen::Matrix<double, K, C - K>* G,
-                             ImageFrame* frame) {
+bool eliminate_in_best_frame(const Points2& x1, const Points2& x2, Row row, TurnedImage turned,
+                             Eigen::Matrix<double, K, C - K>* G, ImageFrame* frame) {
   Eigen::FullPivLU<Eigen::Matrix<double, K, K>> lu, best_lu;
   Eigen::Matrix<double, K, C> A, best;
   double best_rcond = 0.0;
-  for (int f = 0; f < 8; ++f) {
-    const ImageFrame q{(f & 4) != 0, f & 1, (f >> 1) & 1};
+  const int turns = turned == TurnedImage::kNone ? 1 : 2;
+  for (int f = 0; f < 2 * turns; ++f) {
+    const int k = f % turns;
+    const ImageFrame q{f >= turns, turned == TurnedImage::kFirst ? k : 0, turned == TurnedImage::kSecond ? k : 0};
     for (int i = 0; i < K; ++i) A.row(i) = row(q.first(x1, x2, i), q.second(x1, x2, i));
     lu.compute(A.template leftCols<K>());
     const double rcond = lu.rcond();

@@ -16,11 +16,15 @@ namespace radialinit {
 Eigen::Matrix<double, 1, 15> one_lambda_epipolar_row(const Point2& x1, const Point2& x2);
 
 // Gauss–Jordan elimination of the first K columns of the K×15 epipolar system
-// in the best-conditioned frame (image_frame.h).
+// in the best-conditioned frame (image_frame.h). Which quarter turn matters:
+// K = 6 (e_l_6pt) eliminates M13 but not M23, so the second image's; K = 8
+// (f_l_8pt) eliminates both and neither's.
 template <int K>
 bool eliminate_one_lambda(const Points2& x1, const Points2& x2, Eigen::Matrix<double, K, 15 - K>* G,
                           ImageFrame* frame) {
-  return eliminate_in_best_frame<K, 15>(x1, x2, one_lambda_epipolar_row, G, frame);
+  static_assert(K == 6 || K == 8, "the single-λ solvers eliminate 6 or 8 columns");
+  const TurnedImage turned = K == 6 ? TurnedImage::kSecond : TurnedImage::kNone;
+  return eliminate_in_best_frame<K, 15>(x1, x2, one_lambda_epipolar_row, turned, G, frame);
 }
 
 // Gauss–Newton on the original constraints of a single-λ epipolar problem:
