@@ -15,7 +15,10 @@ from radialinit.synthetic.fisheye import fisheye_instances
 from solver_metrics import closest_errors, quantiles
 
 # (solver, λ of both images in its units). Failures (no solution within 1e-6)
-# measured on 2000 instances (seed 1) after the frame choice: see ENDS_MEASURED.
+# measured on 2000 instances (seed 1): f_l1l2_9pt 0.40% at -2, 0.35% at 0.5;
+# f_l_8pt 0%, 0.15%; e_l_6pt 1.00% at -6 (0.48% where |E33| >= 0.01, the rest
+# the chart E33 = 1, issue 13 item 1); medians -13.3 ... -14.8. The 200
+# instances of seed 5 fail 0, 1, 0, 0, 0 times; the bound is 2 (99%).
 ENDS = [("f_l1l2_9pt", -2.0), ("f_l1l2_9pt", 0.5), ("f_l_8pt", -2.0), ("f_l_8pt", 0.5), ("e_l_6pt", -6.0)]
 
 
