@@ -3,6 +3,7 @@
 import copy
 from pathlib import Path
 
+import numpy as np
 import pycolmap
 import pytest
 
@@ -133,3 +134,23 @@ def test_registration_bar_counts_distinct_registered_images(monkeypatch, tmp_pat
     (bar,) = bars
     assert bar.total == len(names) and bar.n == len(registered) > 0
     assert bar.seen == sorted(bar.seen) and max(bar.seen) <= bar.total
+
+
+def test_points_beyond_the_bound_at_a_robust_optimum_are_deleted(room_model):
+    model, _, _ = room_model
+    clean, n = mapping.without_coherent_outliers(model, 4.0, THREADS)
+    assert n == 0 and clean.num_points3D() == model.num_points3D() and clean is not model
+    bad = copy.deepcopy(model)
+    rng = np.random.default_rng(0)
+    ids = sorted(bad.points3D)
+    wrong = set(rng.choice(ids, len(ids) // 20, replace=False).tolist())  # 5 % of the points
+    for pid in wrong:
+        for el in bad.point3D(pid).track.elements:
+            p2 = bad.image(el.image_id).points2D[el.point2D_idx]
+            p2.xy = p2.xy + rng.uniform(6.0, 10.0) * np.array([np.cos(a := rng.uniform(0, 2 * np.pi)), np.sin(a)])
+    bad.update_point_3d_errors()
+    kept, n = mapping.without_coherent_outliers(bad, 4.0, THREADS)
+    deleted = set(bad.points3D) - set(kept.points3D)
+    assert n == len(deleted)
+    assert len(deleted & wrong) >= 0.7 * len(wrong) and len(deleted - wrong) <= 0.005 * len(ids)  # 83 of 101, 0
+    assert bad.num_points3D() == len(ids)  # the input is not changed

@@ -24,7 +24,8 @@ from radialinit.database import open_database
 log = logging.getLogger(__name__)
 
 __all__ = ["pipeline_options", "continue_mapping", "colmap_mapping", "refine_globally", "refine_with_guard",
-           "refine_choosing_principal_points", "iterative_refinement", "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE",
+           "refine_choosing_principal_points", "iterative_refinement", "without_coherent_outliers",
+           "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE",
            "MAX_PRINCIPAL_POINT_CHANGE", "MIN_PRINCIPAL_POINT_SIGMAS", "MIN_PRINCIPAL_POINT_GAIN",
            "principal_point_shifts_in_sigmas"]
 
@@ -112,16 +113,21 @@ def _sorted_models(manager) -> list:
 
 
 def refine_globally(reconstruction, refine_principal_point: bool = False, num_threads: int = -1,
-                    constant_cameras=(), refine_extra_params: bool = True) -> None:
+                    constant_cameras=(), refine_extra_params: bool = True,
+                    cauchy_scale_px: float | None = None) -> None:
     """Global bundle adjustment of poses, points, f and k (and the principal
     point if asked; k only if ``refine_extra_params``) to convergence;
-    ``constant_cameras`` keep their intrinsics."""
+    ``constant_cameras`` keep their intrinsics; a Cauchy loss of that scale
+    if ``cauchy_scale_px`` is given (least squares otherwise)."""
     ba = pycolmap.BundleAdjustmentOptions(
         refine_focal_length=True,
         refine_principal_point=refine_principal_point,
         refine_extra_params=refine_extra_params,
         print_summary=False,
     )
+    if cauchy_scale_px is not None:
+        ba.ceres.loss_function_type = pycolmap.LossFunctionType.CAUCHY
+        ba.ceres.loss_function_scale = float(cauchy_scale_px)
     ba.ceres.solver_options.num_threads = num_threads
     ba.ceres.solver_options.max_num_iterations = 200
     config = pycolmap.BundleAdjustmentConfig()
@@ -133,6 +139,27 @@ def refine_globally(reconstruction, refine_principal_point: bool = False, num_th
     # Not pycolmap.bundle_adjustment: it resets COLMAP's log level to INFO.
     pycolmap.create_default_bundle_adjuster(ba, config, reconstruction).solve()
     reconstruction.update_point_3d_errors()
+
+
+def without_coherent_outliers(reconstruction, max_error_px: float, num_threads: int = -1):
+    """A copy of ``reconstruction`` without the 3-D points whose mean
+    reprojection error exceeds ``max_error_px`` (COLMAP's filter bound) at a
+    robust optimum: a bundle adjustment, f and k free, with a Cauchy loss at
+    the residuals' scale (median point error / 1.18, the median of a 2-D
+    Gaussian's norm in sigmas). A coherent minority of wrong tracks, such as
+    a moving hand's, pulls the least-squares optimum until it fits within the
+    bound (on the rendered rig: 420 of 5 998 points, cam3's focal 3 % long);
+    at the robust optimum it stays outside. Returns ``(copy, number deleted)``."""
+    errors = [p.error for p in reconstruction.points3D.values()]
+    out = copy.deepcopy(reconstruction)
+    if not errors or not np.median(errors) > 0:
+        return out, 0
+    robust = copy.deepcopy(reconstruction)
+    refine_globally(robust, num_threads=num_threads, cauchy_scale_px=float(np.median(errors)) / 1.1774)
+    bad = [pid for pid, p in robust.points3D.items() if not p.error <= max_error_px]
+    for pid in bad:
+        out.delete_point3D(pid)
+    return out, len(bad)
 
 
 def _lambda_n(camera) -> float:

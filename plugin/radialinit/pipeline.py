@@ -32,7 +32,8 @@ from radialinit.database import (CAMERA_MODES, FeatureOptions, prepare_database,
 from radialinit.errors import ReconstructionError
 from radialinit.final_model import check_final_model, upgrade_models
 from radialinit.mapping import (colmap_mapping, continue_mapping, pipeline_options,
-                               refine_choosing_principal_points, refine_with_guard)
+                               refine_choosing_principal_points, refine_with_guard,
+                               without_coherent_outliers)
 from radialinit.outputs import MethodResult, check_output_dir, staged_output, write_result
 from radialinit.progress import spinner
 from radialinit.start import choose_initial_pair, seed_reconstruction
@@ -262,9 +263,16 @@ def _refine(models, cache, options, calib: dict, opts: ReconstructOptions, info:
     refine_principal_point = opts.refine_principal_point
     candidates = [int(cid) for cid, cal in calib.items() if cal.principal_point_source != "image circle"]
     out, decisions = [], []
+    bound = options.get_mapper().filter_max_reproj_error
     with _step("global refinement, intrinsics freed", timings), \
             spinner("global refinement (bundle adjustment)", opts.show_progress):
-        for rec in models:
+        for k, rec in enumerate(models):
+            rec, num_outliers = without_coherent_outliers(rec, bound, opts.num_threads)
+            if k == 0:
+                info["num_points_outside_the_bound_at_a_robust_optimum"] = num_outliers
+            if num_outliers:
+                log.info("%d points beyond %.0f px at a robust optimum deleted before the refinement",
+                         num_outliers, bound)
             if refine_principal_point is None:
                 rec, held, decision = refine_choosing_principal_points(rec, cache, options, candidates)
             else:
@@ -273,8 +281,8 @@ def _refine(models, cache, options, calib: dict, opts: ReconstructOptions, info:
                 decision = {"candidates": candidates, "freed": free}
             out.append((rec, held))
             decisions.append(decision)
-    info["principal_point_refinement"] = {"mode": {None: "auto", True: "always", False: "never"}[refine_principal_point],
-                                          **decisions[0]}
+    mode = {None: "auto", True: "always", False: "never"}[refine_principal_point]
+    info["principal_point_refinement"] = {"mode": mode, **decisions[0]}
     return out
 
 
