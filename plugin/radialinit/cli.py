@@ -47,7 +47,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                    help="our start, for every camera whose image circle did not give its principal point: "
                         "always free it in the final refinement (--refine-principal-point) or never "
                         "(--no-refine-principal-point); by default it is freed and kept only where the data "
-                        "determines it (a shift of at least 3 standard deviations and a 1 %% lower mean "
+                        "determines it (a shift of at least 3 standard deviations and a 0.5 %% lower mean "
                         "reprojection error)")
     p.add_argument("--final-model", default="SIMPLE_DIVISION", metavar="MODEL",
                    help="our start: the model of the final cameras, upgraded from the calibrated division camera "

@@ -35,12 +35,14 @@ MAX_PRINCIPAL_POINT_CHANGE = 0.05  # of max(width, height)
 # A freed principal point is kept only where it moved further than its uncertainty allows
 # (MIN_PRINCIPAL_POINT_SIGMAS, Mahalanobis distance under the bundle adjustment's covariance)
 # and the mean reprojection error drops by MIN_PRINCIPAL_POINT_GAIN. Measured (shift in sigmas,
-# gain): the real 180 deg set, principal point 8 px off the centre: 37, 2.0 % (ray error
-# 1.41 -> 0.45 deg). Held, rightly: the rendered courtyard (true point at the centre) 1.9, 0.08 %
-# (freed it absorbs the division model's misfit, 0.08 -> 0.20 deg); three courtyard images
-# 1.9, 3.4 % (freed it wanders 9 px off, 2.1 deg); room_division 0.
+# gain): the real 180 deg set, principal point 8 px off the centre: 37, 0.66 % once the points
+# beyond the bound at a robust optimum are gone (2.0 % with them; ray error 1.41 -> 0.45 deg).
+# Held, rightly: the rendered courtyard (true point at the centre) 1.9, 0.08 % (freed it absorbs
+# the division model's misfit, 0.08 -> 0.20 deg); three courtyard images 1.9, 3.4 % (freed it
+# wanders 9 px off, 2.1 deg); room_division 0. The gain bound guards large models, where a
+# misfit-absorbing shift can pass the sigma test.
 MIN_PRINCIPAL_POINT_SIGMAS = 3.0
-MIN_PRINCIPAL_POINT_GAIN = 0.01
+MIN_PRINCIPAL_POINT_GAIN = 0.005
 
 
 def pipeline_options(num_threads: int, seed: int, image_dir, cameras=(), refine_intrinsics: bool = True,
