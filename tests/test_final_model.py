@@ -171,9 +171,9 @@ def test_the_guard_refuses_a_drifting_camera_and_no_improvement():
     assert model == "SIMPLE_DIVISION" and "drifted: principal point" in why
     a = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
     b = pycolmap.Camera(model="OPENCV_FISHEYE", width=640, height=480, params=[300, 300, 360, 240, 0, 0, 0, 0])
-    assert "principal point moved 40.0 px" == fm._drift(a, b)
+    assert "principal point moved 40.0 px" == fm.camera_drift(a, b, check_lambda=False)
     b.params = [300, 300, 320, 240, float("nan"), 0, 0, 0]
-    assert fm._drift(a, b) == "non-finite parameters"
+    assert fm.camera_drift(a, b, check_lambda=False) == "non-finite parameters"
 
 
 # ------------------------------------------------------------- pipeline

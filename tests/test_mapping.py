@@ -61,9 +61,9 @@ def test_moved_measures_focal_and_lambda():
     a = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
     b = copy.copy(a)
     b.params = [310.0, 320.0, 240.0, -0.36]
-    assert mapping._moved(a, b) is None
+    assert mapping.camera_drift(a, b) is None
     b.params = [300.0, 320.0, 240.0, -0.36 + 0.6 * (300 / 320) ** 2]
-    assert "lambda_n" in mapping._moved(a, b)
+    assert "lambda_n" in mapping.camera_drift(a, b)
 
 
 def test_principal_point_is_refined_only_where_asked(room_model):

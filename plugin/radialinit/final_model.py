@@ -29,7 +29,7 @@ Per camera, in this order:
    whose held-out error is within ``AUTO_MARGIN`` of the lowest.
 4. **Guard.** A camera keeps its division camera when the target does not
    lower its held-out error, or drifts from it (focal beyond
-   ``MAX_FOCAL_CHANGE``, principal point beyond ``MAX_PRINCIPAL_POINT_CHANGE``
+   ``mapping.MAX_FOCAL_CHANGE``, principal point beyond ``mapping.MAX_PRINCIPAL_POINT_CHANGE``
    of the image size, non-finite parameters); the reason is logged and kept.
 5. **Final.** The chosen cameras on the whole model: the staged adjustment,
    then COLMAP's iterative global refinement (re-triangulation, track
@@ -47,7 +47,7 @@ import pycolmap
 from scipy.optimize import least_squares
 
 from radialinit import division
-from radialinit.mapping import MAX_FOCAL_CHANGE, MAX_PRINCIPAL_POINT_CHANGE, iterative_refinement, refine_globally
+from radialinit.mapping import camera_drift, iterative_refinement, refine_globally
 
 log = logging.getLogger(__name__)
 
@@ -277,26 +277,12 @@ def _held_out_errors(rec, held: dict) -> dict:
     return errors
 
 
-def _drift(before, after) -> str | None:
-    """Why ``after`` left the division camera ``before`` too far, or None."""
-    if not np.all(np.isfinite(after.params)):
-        return "non-finite parameters"
-    df = abs(after.mean_focal_length() / before.mean_focal_length() - 1.0)
-    if df > MAX_FOCAL_CHANGE:
-        return f"focal {before.mean_focal_length():.1f} -> {after.mean_focal_length():.1f} px"
-    dc = float(np.hypot(after.principal_point_x - before.principal_point_x,
-                        after.principal_point_y - before.principal_point_y))
-    if dc > MAX_PRINCIPAL_POINT_CHANGE * max(before.width, before.height):
-        return f"principal point moved {dc:.1f} px"
-    return None
-
-
 def evaluate_model(rec, held: dict, models: dict, circles: dict, free_pp=(), num_threads: int = -1) -> dict:
     """The held-out evidence for ``models`` (camera id → model): on a copy of
     ``rec`` without the ``held`` points, :func:`_adjust`, then
     :func:`_held_out_errors`. Per camera: ``held_out_error_px`` (mean),
     ``num_held_out_observations``, ``num_params``, ``params`` (named),
-    ``ray_fit`` (the fit to the division camera), ``drift`` (:func:`_drift`,
+    ``ray_fit`` (the fit to the division camera), ``drift`` (:func:`radialinit.mapping.camera_drift`,
     or None) and ``num_observations_dropped`` (those it cannot project)."""
     trial = copy.deepcopy(rec)
     for pid in held:
@@ -309,7 +295,7 @@ def evaluate_model(rec, held: dict, models: dict, circles: dict, free_pp=(), num
         out[cid] = {"model": models[cid], "held_out_error_px": float(np.mean(e)) if e else None,
                     "num_held_out_observations": len(e), "num_params": len(cam.params),
                     "params": dict(zip([n.strip() for n in cam.params_info.split(",")], map(float, cam.params))),
-                    "ray_fit": fits[cid], "drift": _drift(rec.camera(cid), cam),
+                    "ray_fit": fits[cid], "drift": camera_drift(rec.camera(cid), cam, check_lambda=False),
                     "num_observations_dropped": dropped.get(cid, 0)}
     return out
 
@@ -424,8 +410,8 @@ def _final(rec, cache, options, cameras: dict, circles: dict):
             final_cache.cameras[cid] = cam
         iterative_refinement(final, final_cache, options)
         final.update_point_3d_errors()
-        drifted = {cid: why for cid, cam in final.cameras.items()
-                   if models[cid] != "SIMPLE_DIVISION" and (why := _drift(rec.camera(cid), cam))}
+        drifted = {cid: why for cid, cam in final.cameras.items() if models[cid] != "SIMPLE_DIVISION"
+                   and (why := camera_drift(rec.camera(cid), cam, check_lambda=False))}
         if not drifted:
             return final
         for cid, why in drifted.items():

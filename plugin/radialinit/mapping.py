@@ -24,7 +24,7 @@ from radialinit.database import open_database
 log = logging.getLogger(__name__)
 
 __all__ = ["pipeline_options", "continue_mapping", "colmap_mapping", "refine_globally", "refine_with_guard",
-           "refine_choosing_principal_points", "iterative_refinement", "without_coherent_outliers",
+           "refine_choosing_principal_points", "iterative_refinement", "without_coherent_outliers", "camera_drift",
            "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE",
            "MAX_PRINCIPAL_POINT_CHANGE", "MIN_PRINCIPAL_POINT_SIGMAS", "MIN_PRINCIPAL_POINT_GAIN",
            "principal_point_shifts_in_sigmas"]
@@ -116,11 +116,12 @@ def _sorted_models(manager) -> list:
 
 def refine_globally(reconstruction, refine_principal_point: bool = False, num_threads: int = -1,
                     constant_cameras=(), refine_extra_params: bool = True,
-                    cauchy_scale_px: float | None = None) -> None:
+                    cauchy_scale_px: float | None = None) -> pycolmap.CeresBundleAdjuster:
     """Global bundle adjustment of poses, points, f and k (and the principal
     point if asked; k only if ``refine_extra_params``) to convergence;
     ``constant_cameras`` keep their intrinsics; a Cauchy loss of that scale
-    if ``cauchy_scale_px`` is given (least squares otherwise)."""
+    if ``cauchy_scale_px`` is given (least squares otherwise). Returns the
+    solved adjuster (its problem gives the covariance)."""
     ba = pycolmap.BundleAdjustmentOptions(
         refine_focal_length=True,
         refine_principal_point=refine_principal_point,
@@ -139,8 +140,10 @@ def refine_globally(reconstruction, refine_principal_point: bool = False, num_th
         config.set_constant_cam_intrinsics(camera_id)
     config.fix_gauge(pycolmap.BundleAdjustmentGauge.TWO_CAMS_FROM_WORLD)
     # Not pycolmap.bundle_adjustment: it resets COLMAP's log level to INFO.
-    pycolmap.create_default_bundle_adjuster(ba, config, reconstruction).solve()
+    adjuster = pycolmap.create_default_ceres_bundle_adjuster(ba, config, reconstruction)
+    adjuster.solve()
     reconstruction.update_point_3d_errors()
+    return adjuster
 
 
 def without_coherent_outliers(reconstruction, max_error_px: float, num_threads: int = -1):
@@ -153,11 +156,12 @@ def without_coherent_outliers(reconstruction, max_error_px: float, num_threads: 
     bound (on the rendered rig: 420 of 5 998 points, cam3's focal 3 % long);
     at the robust optimum it stays outside. Returns ``(copy, number deleted)``."""
     errors = [p.error for p in reconstruction.points3D.values()]
+    scale = float(np.median(errors)) / 1.1774 if errors else 0.0
     out = copy.deepcopy(reconstruction)
-    if not errors or not np.median(errors) > 0:
+    if not scale > 0:
         return out, 0
     robust = copy.deepcopy(reconstruction)
-    refine_globally(robust, num_threads=num_threads, cauchy_scale_px=float(np.median(errors)) / 1.1774)
+    refine_globally(robust, num_threads=num_threads, cauchy_scale_px=scale)
     bad = [pid for pid, p in robust.points3D.items() if not p.error <= max_error_px]
     for pid in bad:
         out.delete_point3D(pid)
@@ -169,17 +173,22 @@ def _lambda_n(camera) -> float:
     return float(camera.params[-1] * (s / camera.params[0]) ** 2)
 
 
-def _moved(before, after) -> str | None:
-    """Why the refined camera ``after`` left the calibrated ``before`` too far, or None."""
-    df = abs(after.params[0] / before.params[0] - 1.0)
-    dl = abs(_lambda_n(after) - _lambda_n(before))
+def camera_drift(before, after, check_lambda: bool = True) -> str | None:
+    """Why the refined camera ``after`` left ``before`` too far, or None:
+    non-finite parameters, a focal change beyond ``MAX_FOCAL_CHANGE``, a λ_n
+    change beyond ``MAX_LAMBDA_CHANGE`` (if ``check_lambda``: both are
+    division cameras), or a principal point moved beyond
+    ``MAX_PRINCIPAL_POINT_CHANGE`` of the image size."""
+    if not np.all(np.isfinite(after.params)):
+        return "non-finite parameters"
+    f0, f1 = before.mean_focal_length(), after.mean_focal_length()
+    if not abs(f1 / f0 - 1.0) <= MAX_FOCAL_CHANGE:
+        return f"focal {f0:.1f} -> {f1:.1f} px"
+    if check_lambda and not abs(_lambda_n(after) - _lambda_n(before)) <= MAX_LAMBDA_CHANGE:
+        return f"lambda_n {_lambda_n(before):.3f} -> {_lambda_n(after):.3f}"
     dc = float(np.hypot(after.principal_point_x - before.principal_point_x,
                         after.principal_point_y - before.principal_point_y))
-    if not np.isfinite(df) or df > MAX_FOCAL_CHANGE:
-        return f"focal {before.params[0]:.1f} -> {after.params[0]:.1f} px"
-    if not np.isfinite(dl) or dl > MAX_LAMBDA_CHANGE:
-        return f"lambda_n {_lambda_n(before):.3f} -> {_lambda_n(after):.3f}"
-    if not np.isfinite(dc) or dc > MAX_PRINCIPAL_POINT_CHANGE * max(before.width, before.height):
+    if dc > MAX_PRINCIPAL_POINT_CHANGE * max(before.width, before.height):
         return f"principal point moved {dc:.1f} px"
     return None
 
@@ -195,7 +204,7 @@ def refine_with_guard(reconstruction, cache, options: pycolmap.IncrementalPipeli
     the mapping's own. Returns the refined reconstruction (a new one) and
     ``{camera_id: reason}`` of the cameras held."""
     trial = _refined(reconstruction, cache, options, (), set(free_principal_points), max_refinements)
-    held = {cid: why for cid, cam in trial.cameras.items() if (why := _moved(reconstruction.camera(cid), cam))}
+    held = {cid: why for cid, cam in trial.cameras.items() if (why := camera_drift(reconstruction.camera(cid), cam))}
     if not held:
         return trial, held
     for cid, why in held.items():
@@ -239,15 +248,7 @@ def principal_point_shifts_in_sigmas(before, after, camera_ids, num_threads: int
     under the covariance of a bundle adjustment of ``after`` with every
     intrinsic free; a camera whose covariance cannot be estimated moved 0."""
     rec = copy.deepcopy(after)
-    ba = pycolmap.BundleAdjustmentOptions(refine_focal_length=True, refine_principal_point=True,
-                                          refine_extra_params=True, print_summary=False)
-    ba.ceres.solver_options.num_threads = num_threads
-    config = pycolmap.BundleAdjustmentConfig()
-    for image_id in rec.reg_image_ids():
-        config.add_image(image_id)
-    config.fix_gauge(pycolmap.BundleAdjustmentGauge.TWO_CAMS_FROM_WORLD)
-    adjuster = pycolmap.create_default_ceres_bundle_adjuster(ba, config, rec)
-    adjuster.solve()
+    adjuster = refine_globally(rec, refine_principal_point=True, num_threads=num_threads)
     cov = pycolmap.estimate_ba_covariance(pycolmap.BACovarianceOptions(), rec, adjuster)
     out = {}
     for cid in camera_ids:
