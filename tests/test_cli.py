@@ -146,6 +146,18 @@ def test_compare_writes_the_report(short_run, tmp_path):
     assert "is not a COLMAP model folder" in _one_line_error(res)
 
 
+def test_robust_refinement_is_automatic_and_can_be_forced(short_run, tmp_path):
+    root, images, _, res = short_run
+    assert res.returncode == 0, res.stderr
+    auto = json.loads((root / "out" / "summary.json").read_text())["init"]
+    assert auto["robust_refinement"] is False and auto["num_points_outside_the_bound_at_a_robust_optimum"] == 0
+    res = _run("reconstruct", images, tmp_path / "forced", "--threads", "2", "--quiet", "--robust-refinement")
+    assert res.returncode == 0, res.stderr
+    forced = json.loads((tmp_path / "forced" / "summary.json").read_text())
+    assert forced["init"]["robust_refinement"] is True
+    assert forced["cameras"][0]["params"] != json.loads((root / "out" / "summary.json").read_text())["cameras"][0]["params"]
+
+
 def test_log_names_images_and_ends_with_the_calibrated_camera(short_run):
     _, _, _, res = short_run
     assert res.returncode == 0, res.stderr

@@ -36,9 +36,8 @@ def room_model(tmp_path_factory):
 
 def test_refinement_frees_the_intrinsics_within_the_guard(room_model):
     model, cache, po = room_model
-    cam = model.camera(1)
-    cam.params = [315.0, 320.0, 240.0, -0.36]  # 5 % off: refinement may move it back
     start = copy.deepcopy(model)
+    start.camera(1).params = [315.0, 320.0, 240.0, -0.36]  # 5 % off: refinement may move it back
     refined, held = mapping.refine_with_guard(start, cache, po)
     assert held == {}
     assert refined.camera(1).params[0] == pytest.approx(300.0, rel=0.01)
@@ -154,3 +153,38 @@ def test_points_beyond_the_bound_at_a_robust_optimum_are_deleted(room_model):
     assert n == len(deleted)
     assert len(deleted & wrong) >= 0.7 * len(wrong) and len(deleted - wrong) <= 0.005 * len(ids)  # 83 of 101, 0
     assert bad.num_points3D() == len(ids)  # the input is not changed
+
+
+def _with_coherent_wrong_tracks(model, fraction: float, scales: tuple, seed: int = 0):
+    """A copy of ``model`` in which ``fraction`` of the points have every
+    observation moved radially from the principal point, by a scale drawn
+    per point from ``scales`` (low, high): a coherent minority that a longer
+    focal partly explains, like a moving hand's."""
+    bad = copy.deepcopy(model)
+    rng = np.random.default_rng(seed)
+    ids = sorted(bad.points3D)
+    wrong = rng.choice(ids, int(fraction * len(ids)), replace=False)
+    for pid in wrong:
+        scale = rng.uniform(*scales)
+        for el in bad.point3D(pid).track.elements:
+            cam = bad.camera(bad.image(el.image_id).camera_id)
+            c = np.array([cam.principal_point_x, cam.principal_point_y])
+            p2 = bad.image(el.image_id).points2D[el.point2D_idx]
+            p2.xy = c + scale * (p2.xy - c)
+    bad.update_point_3d_errors()
+    return bad
+
+
+def test_a_coherent_minority_of_wrong_tracks_does_not_pull_the_focal(room_model):
+    model, cache, po = room_model
+    _, n = mapping.without_coherent_outliers(model, 4.0, THREADS)
+    assert not mapping.has_coherent_outliers(n, model.num_points3D())  # clean: least squares alone
+    bad = _with_coherent_wrong_tracks(model, 0.25, (1.02, 1.12))
+    kept, n = mapping.without_coherent_outliers(bad, 4.0, THREADS)
+    assert mapping.has_coherent_outliers(n, bad.num_points3D())  # 69 of 2 028 beyond the bound
+    least_squares, _ = mapping.refine_with_guard(kept, cache, po)
+    refined, held = mapping.refine_with_guard(kept, cache, po, robust=True)
+    f_ls, f_robust = least_squares.camera(1).params[0], refined.camera(1).params[0]
+    assert held == {}
+    assert abs(f_ls / 300.0 - 1.0) > 0.003  # measured 301.5
+    assert abs(f_robust / 300.0 - 1.0) < 0.3 * abs(f_ls / 300.0 - 1.0)  # measured 300.1

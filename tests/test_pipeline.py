@@ -108,6 +108,7 @@ def test_end_to_end_outputs_on_disk(courtyard_report):
         assert rec.num_reg_images() == summary["num_registered_images"]
     init = json.loads((out / "radial" / "summary.json").read_text())["init"]
     assert len(init["initial_pair"]["pair"]) == 2 and init["initial_pair"]["num_inliers"] > 100
+    assert init["robust_refinement"] is False  # no coherent outliers in a rendered static scene
     (cal,) = init["calibration"].values()
     assert cal["trusted"] and cal["num_lambda_pairs"] >= 5 and cal["num_focal_pairs"] >= 3
     pairs = init["pairs"]
@@ -165,6 +166,7 @@ def test_same_input_options_and_seed_give_the_same_model(room_subset_db, tmp_pat
     ("seed", -1, "seed"),
     ("threshold_px", 0.0, "threshold_px"),
     ("min_pair_inliers", 3, "min_pair_inliers"),
+    ("robust_refinement", "yes", "robust_refinement must be None"),
 ])
 def test_options_check_names_the_field(field, value, message):
     with pytest.raises(ValueError, match=message):

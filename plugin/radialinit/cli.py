@@ -49,6 +49,11 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                         "(--no-refine-principal-point); by default it is freed and kept only where the data "
                         "determines it (a shift of at least 3 standard deviations and a 0.5 %% lower mean "
                         "reprojection error)")
+    p.add_argument("--robust-refinement", action=argparse.BooleanOptionalAction, default=None,
+                   help="our start: end the global refinement with a Cauchy loss at the residuals' scale always "
+                        "(--robust-refinement) or never (--no-robust-refinement); by default only where at "
+                        "least 1 %% of the points lie beyond COLMAP's filter bound at a robust optimum (a "
+                        "coherent minority of wrong tracks, such as a moving hand's)")
     p.add_argument("--final-model", default="SIMPLE_DIVISION", metavar="MODEL",
                    help="our start: the model of the final cameras, upgraded from the calibrated division camera "
                         "after mapping: SIMPLE_DIVISION (default), DIVISION, SIMPLE_FISHEYE, FISHEYE, OPENCV_FISHEYE, "
@@ -138,6 +143,7 @@ def _options(args, init: str = "radial"):
         num_threads=args.threads,
         seed=args.seed,
         refine_principal_point=args.refine_principal_point,
+        robust_refinement=args.robust_refinement,
         final_model=args.final_model,
         show_progress=not args.quiet,
         overwrite=args.overwrite,

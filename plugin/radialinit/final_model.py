@@ -47,7 +47,7 @@ import pycolmap
 from scipy.optimize import least_squares
 
 from radialinit import division
-from radialinit.mapping import camera_drift, iterative_refinement, refine_globally
+from radialinit.mapping import camera_drift, iterative_refinement, refine_globally, residual_scale
 
 log = logging.getLogger(__name__)
 
@@ -335,7 +335,8 @@ def _px(entry: dict) -> str:
     return "unmeasured" if e is None else f"{e:.4f} px"
 
 
-def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = None, free_pp=(), seed: int = 0):
+def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = None, free_pp=(), seed: int = 0,
+                  robust: bool = False):
     """The final cameras of one reconstruction (module docstring).
 
     Parameters
@@ -354,6 +355,9 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
         Cameras whose principal point may be refined (no image circle gave it).
     seed : int
         Seed of the held-out choice.
+    robust : bool
+        End the final refinement with a Cauchy loss at the residuals' scale,
+        as the division camera's was (:func:`radialinit.mapping.has_coherent_outliers`).
 
     Returns
     -------
@@ -382,7 +386,7 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
             without = cameras[cid]["candidates"][models[cid]]
             cameras[cid]["principal_point_refined"] = _better(with_pp[cid], without, PRINCIPAL_POINT_MARGIN)
             cameras[cid]["principal_point_evidence"] = with_pp[cid]
-    final = _final(rec, cache, options, cameras, circles)
+    final = _final(rec, cache, options, cameras, circles, robust)
     info = {"requested": final_model, "held_out_fraction": HELD_OUT_FRACTION, "seed": seed,
             "num_held_out_points": len(held), "num_held_out_observations": sum(len(t) for _, t in held.values()),
             "cameras": {str(cid): c for cid, c in cameras.items()}}
@@ -392,10 +396,11 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
     return final, info
 
 
-def _final(rec, cache, options, cameras: dict, circles: dict):
+def _final(rec, cache, options, cameras: dict, circles: dict, robust: bool = False):
     """The chosen models on the whole of ``rec`` (:func:`_adjust`, then COLMAP's
-    iterative refinement); a camera that drifts there keeps its division
-    camera (``cameras`` updated with why) and the final is redone."""
+    iterative refinement, again with a Cauchy loss if ``robust``); a camera
+    that drifts there keeps its division camera (``cameras`` updated with why)
+    and the final is redone."""
     while True:  # ends: a camera kept as SIMPLE_DIVISION never drifts here
         final = copy.deepcopy(rec)
         models = {cid: c["model"] for cid, c in cameras.items()}
@@ -409,6 +414,8 @@ def _final(rec, cache, options, cameras: dict, circles: dict):
         for cid, cam in final.cameras.items():
             final_cache.cameras[cid] = cam
         iterative_refinement(final, final_cache, options)
+        if robust:
+            iterative_refinement(final, final_cache, options, cauchy_scale_px=residual_scale(final))
         final.update_point_3d_errors()
         drifted = {cid: why for cid, cam in final.cameras.items() if models[cid] != "SIMPLE_DIVISION"
                    and (why := camera_drift(rec.camera(cid), cam, check_lambda=False))}
@@ -421,12 +428,15 @@ def _final(rec, cache, options, cameras: dict, circles: dict):
                                 reason=f"{models[cid]} drifted in the final adjustment ({why})")
 
 
-def upgrade_models(models: list, cache, options, final_model: str, calibration: dict, seed: int = 0):
+def upgrade_models(models: list, cache, options, final_model: str, calibration: dict, seed: int = 0,
+                   robust=None):
     """:func:`upgrade_model` for every reconstruction of ``models``, with the
     image circles and principal-point sources of ``calibration`` (camera id →
-    :class:`radialinit.calibrate.CameraCalibration`). Returns the new models
-    and the evidence per model (largest first)."""
+    :class:`radialinit.calibrate.CameraCalibration`), and ``robust`` per model
+    (default: none). Returns the new models and the evidence per model
+    (largest first)."""
     circles = {cid: cal.image_circle for cid, cal in calibration.items() if cal.image_circle}
     free_pp = [cid for cid, cal in calibration.items() if cal.principal_point_source != "image circle"]
-    out = [upgrade_model(rec, cache, options, final_model, circles, free_pp, seed) for rec in models]
+    robust = robust or [False] * len(models)
+    out = [upgrade_model(rec, cache, options, final_model, circles, free_pp, seed, r) for rec, r in zip(models, robust)]
     return [rec for rec, _ in out], [info for _, info in out]

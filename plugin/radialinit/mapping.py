@@ -25,6 +25,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["pipeline_options", "continue_mapping", "colmap_mapping", "refine_globally", "refine_with_guard",
            "refine_choosing_principal_points", "iterative_refinement", "without_coherent_outliers", "camera_drift",
+           "residual_scale", "has_coherent_outliers", "MIN_COHERENT_OUTLIER_FRACTION",
            "MAX_FOCAL_CHANGE", "MAX_LAMBDA_CHANGE",
            "MAX_PRINCIPAL_POINT_CHANGE", "MIN_PRINCIPAL_POINT_SIGMAS", "MIN_PRINCIPAL_POINT_GAIN",
            "principal_point_shifts_in_sigmas"]
@@ -42,6 +43,10 @@ MAX_PRINCIPAL_POINT_CHANGE = 0.05  # of max(width, height)
 # wanders 9 px off, 2.1 deg); room_division 0. The gain bound guards large models, where a
 # misfit-absorbing shift can pass the sigma test.
 MIN_PRINCIPAL_POINT_SIGMAS = 3.0
+# Points beyond the filter bound at a robust optimum, as a fraction of all: 4 px is 8-10 residual
+# sigmas, which Gaussian noise never reaches. Measured: the rendered rig 1.8-4.6 % (a moving hand),
+# the real sets 0.1 % (boofcv, 1 of 1 007) and 0.6 % (babelcalib, 13 of 2 132), the other rendered scenes 0.
+MIN_COHERENT_OUTLIER_FRACTION = 0.01
 MIN_PRINCIPAL_POINT_GAIN = 0.005
 
 
@@ -146,6 +151,13 @@ def refine_globally(reconstruction, refine_principal_point: bool = False, num_th
     return adjuster
 
 
+def residual_scale(reconstruction) -> float:
+    """The residuals' scale in pixels: the median point error over 1.1774,
+    the median of a 2-D Gaussian's norm in sigmas (0 without points)."""
+    errors = [p.error for p in reconstruction.points3D.values()]
+    return float(np.median(errors)) / 1.1774 if errors else 0.0
+
+
 def without_coherent_outliers(reconstruction, max_error_px: float, num_threads: int = -1):
     """A copy of ``reconstruction`` without the 3-D points whose mean
     reprojection error exceeds ``max_error_px`` (COLMAP's filter bound) at a
@@ -155,8 +167,7 @@ def without_coherent_outliers(reconstruction, max_error_px: float, num_threads: 
     a moving hand's, pulls the least-squares optimum until it fits within the
     bound (on the rendered rig: 420 of 5 998 points, cam3's focal 3 % long);
     at the robust optimum it stays outside. Returns ``(copy, number deleted)``."""
-    errors = [p.error for p in reconstruction.points3D.values()]
-    scale = float(np.median(errors)) / 1.1774 if errors else 0.0
+    scale = residual_scale(reconstruction)
     out = copy.deepcopy(reconstruction)
     if not scale > 0:
         return out, 0
@@ -166,6 +177,21 @@ def without_coherent_outliers(reconstruction, max_error_px: float, num_threads: 
     for pid in bad:
         out.delete_point3D(pid)
     return out, len(bad)
+
+
+def has_coherent_outliers(num_outliers: int, num_points: int) -> bool:
+    """Whether the points beyond the bound at a robust optimum
+    (:func:`without_coherent_outliers`) are a coherent minority rather than
+    a few gross errors: at least ``MIN_COHERENT_OUTLIER_FRACTION`` of the
+    points. Such a minority (a moving hand) has more tracks just within the
+    bound, which pull the least-squares optimum (the rendered rig: 1.8-4.6 %
+    beyond, cam3's focal 2 % long, ray error 1.0-1.4 deg; with the robust pass
+    0.12-0.21 deg, rotation 0.26 -> 0.14-0.16 deg); then the refinement ends
+    with a Cauchy loss. Without one the robust loss mostly costs accuracy, as
+    it down-weights the rim, where a division camera misfits a real lens
+    (forced on: courtyard rotation 0.044 -> 0.062 deg, ray 0.080 -> 0.050 deg;
+    boofcv rotation 0.456 -> 0.535 deg, ray 0.862 -> 0.903 deg)."""
+    return num_points > 0 and num_outliers >= MIN_COHERENT_OUTLIER_FRACTION * num_points
 
 
 def _lambda_n(camera) -> float:
@@ -194,27 +220,28 @@ def camera_drift(before, after, check_lambda: bool = True) -> str | None:
 
 
 def refine_with_guard(reconstruction, cache, options: pycolmap.IncrementalPipelineOptions,
-                      free_principal_points=(), max_refinements: int = 10):
+                      free_principal_points=(), max_refinements: int = 10, robust: bool = False):
     """COLMAP's iterative global refinement (retriangulation, track completion
     and merging, global BA, filtering, repeated until the model settles) with
     f and k freed, and the principal points of ``free_principal_points``
     (camera ids) too; a camera that moves beyond ``MAX_FOCAL_CHANGE``,
     ``MAX_LAMBDA_CHANGE`` or ``MAX_PRINCIPAL_POINT_CHANGE`` from where mapping
     held it is held there instead (and the refinement redone). ``options`` are
-    the mapping's own. Returns the refined reconstruction (a new one) and
-    ``{camera_id: reason}`` of the cameras held."""
-    trial = _refined(reconstruction, cache, options, (), set(free_principal_points), max_refinements)
+    the mapping's own; ``robust`` adds the robust pass of :func:`_refined`.
+    Returns the refined reconstruction (a new one) and ``{camera_id: reason}``
+    of the cameras held."""
+    trial = _refined(reconstruction, cache, options, (), set(free_principal_points), max_refinements, robust)
     held = {cid: why for cid, cam in trial.cameras.items() if (why := camera_drift(reconstruction.camera(cid), cam))}
     if not held:
         return trial, held
     for cid, why in held.items():
         log.warning("camera %d: bundle adjustment moved it too far (%s); keeping the calibrated camera", cid, why)
     return _refined(reconstruction, cache, options, held, set(free_principal_points) - set(held),
-                    max_refinements), held
+                    max_refinements, robust), held
 
 
 def refine_choosing_principal_points(reconstruction, cache, options: pycolmap.IncrementalPipelineOptions,
-                                     candidates, max_refinements: int = 10):
+                                     candidates, max_refinements: int = 10, robust: bool = False):
     """:func:`refine_with_guard` with the principal points of ``candidates``
     (camera ids) held, and freed where the data determines them: a freed
     point is kept only if it moved at least ``MIN_PRINCIPAL_POINT_SIGMAS``
@@ -222,15 +249,15 @@ def refine_choosing_principal_points(reconstruction, cache, options: pycolmap.In
     mean reprojection error is ``MIN_PRINCIPAL_POINT_GAIN`` lower. Returns
     ``(reconstruction, held, decision)``; ``decision`` holds the shifts in
     sigmas, the errors, the gain and the cameras freed."""
-    fixed, held_fixed = refine_with_guard(reconstruction, cache, options, (), max_refinements)
+    fixed, held_fixed = refine_with_guard(reconstruction, cache, options, (), max_refinements, robust)
     decision = {"candidates": [int(c) for c in candidates], "freed": []}
     if not candidates:
         return fixed, held_fixed, decision
-    free, held_free = refine_with_guard(reconstruction, cache, options, candidates, max_refinements)
+    free, held_free = refine_with_guard(reconstruction, cache, options, candidates, max_refinements, robust)
     sigmas = principal_point_shifts_in_sigmas(fixed, free, candidates, options.num_threads)
     significant = [c for c in candidates if sigmas.get(c, 0.0) >= MIN_PRINCIPAL_POINT_SIGMAS]
     if significant and set(significant) != set(candidates):
-        free, held_free = refine_with_guard(reconstruction, cache, options, significant, max_refinements)
+        free, held_free = refine_with_guard(reconstruction, cache, options, significant, max_refinements, robust)
     e_fixed, e_free = fixed.compute_mean_reprojection_error(), free.compute_mean_reprojection_error()
     gain = 1.0 - e_free / e_fixed if e_fixed > 0 else 0.0
     freed = significant if significant and gain >= MIN_PRINCIPAL_POINT_GAIN else []
@@ -265,42 +292,61 @@ def principal_point_shifts_in_sigmas(before, after, camera_ids, num_threads: int
 
 
 def _refined(reconstruction, cache, options, constant_cameras, free_principal_points: set,
-             max_refinements: int):
+             max_refinements: int, robust: bool = False):
+    """The least-squares refinement; if ``robust``, the same again with a
+    Cauchy loss at the residuals' scale that it left (the principal points
+    where it left them): see :func:`has_coherent_outliers`."""
     rec = copy.deepcopy(reconstruction)
     if constant_cameras:
-        # COLMAP's global refinement has no per-camera switch: adjust with those
-        # cameras constant, retriangulate and filter around them, adjust again.
-        mapper = pycolmap.IncrementalMapper(cache)
-        mapper.begin_reconstruction(rec)
-        refine_globally(rec, bool(free_principal_points), options.num_threads, constant_cameras)
-        mapper.complete_and_merge_tracks(options.get_triangulation())
-        mapper.filter_points(options.get_mapper())
-        refine_globally(rec, bool(free_principal_points), options.num_threads, constant_cameras)
-        mapper.end_reconstruction(False)
+        _refined_around(rec, cache, options, constant_cameras, bool(free_principal_points))
+        if robust:
+            _refined_around(rec, cache, options, constant_cameras, False, residual_scale(rec))
     elif free_principal_points:
         # Principal points are refined for every camera or none: refine them all,
         # put back the ones that were known (image circle), and settle again.
         known = {cid: (cam.principal_point_x, cam.principal_point_y) for cid, cam in rec.cameras.items()
                  if cid not in free_principal_points}
         iterative_refinement(rec, cache, options, True, max_refinements)
-        if known:
+        if known or robust:
             for cid, (cx, cy) in known.items():
                 rec.camera(cid).principal_point_x, rec.camera(cid).principal_point_y = cx, cy
-            iterative_refinement(rec, cache, options, False, max_refinements)
+            iterative_refinement(rec, cache, options, False, max_refinements,
+                                 residual_scale(rec) if robust else None)
     else:
         iterative_refinement(rec, cache, options, False, max_refinements)
+        if robust:
+            iterative_refinement(rec, cache, options, False, max_refinements, residual_scale(rec))
     rec.update_point_3d_errors()
     return rec
 
 
+def _refined_around(rec, cache, options, constant_cameras, refine_principal_point: bool,
+                    cauchy_scale_px: float | None = None) -> None:
+    # COLMAP's global refinement has no per-camera switch: adjust with those
+    # cameras constant, retriangulate and filter around them, adjust again.
+    mapper = pycolmap.IncrementalMapper(cache)
+    mapper.begin_reconstruction(rec)
+    refine_globally(rec, refine_principal_point, options.num_threads, constant_cameras,
+                    cauchy_scale_px=cauchy_scale_px)
+    mapper.complete_and_merge_tracks(options.get_triangulation())
+    mapper.filter_points(options.get_mapper())
+    refine_globally(rec, refine_principal_point, options.num_threads, constant_cameras,
+                    cauchy_scale_px=cauchy_scale_px)
+    mapper.end_reconstruction(False)
+
+
 def iterative_refinement(rec, cache, options, refine_principal_point: bool = False,
-                         max_refinements: int = 10) -> None:
+                         max_refinements: int = 10, cauchy_scale_px: float | None = None) -> None:
     """COLMAP's iterative global refinement of ``rec`` in place (re-triangulation,
     track completion and merging, global BA with f and the distortion free,
-    filtering, until it settles); ``options`` are the mapping's own."""
+    filtering, until it settles); ``options`` are the mapping's own; a Cauchy
+    loss of that scale in the bundle adjustments if ``cauchy_scale_px``."""
     ba = options.get_global_bundle_adjustment()
     ba.refine_focal_length = ba.refine_extra_params = True
     ba.refine_principal_point = refine_principal_point
+    if cauchy_scale_px is not None:
+        ba.ceres.loss_function_type = pycolmap.LossFunctionType.CAUCHY
+        ba.ceres.loss_function_scale = float(cauchy_scale_px)
     mapper = pycolmap.IncrementalMapper(cache)
     mapper.begin_reconstruction(rec)
     mapper.iterative_global_refinement(max_refinements, options.ba_global_max_refinement_change,

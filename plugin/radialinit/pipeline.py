@@ -31,9 +31,8 @@ from radialinit.database import (CAMERA_MODES, FeatureOptions, prepare_database,
                                  some_names, usable_images, write_cameras)
 from radialinit.errors import ReconstructionError
 from radialinit.final_model import check_final_model, upgrade_models
-from radialinit.mapping import (colmap_mapping, continue_mapping, pipeline_options,
-                               refine_choosing_principal_points, refine_with_guard,
-                               without_coherent_outliers)
+from radialinit.mapping import (colmap_mapping, continue_mapping, has_coherent_outliers, pipeline_options,
+                               refine_choosing_principal_points, refine_with_guard, without_coherent_outliers)
 from radialinit.outputs import MethodResult, check_output_dir, staged_output, write_result
 from radialinit.progress import spinner
 from radialinit.start import choose_initial_pair, seed_reconstruction
@@ -74,6 +73,11 @@ class ReconstructOptions:
         determines it (``mapping.refine_choosing_principal_points``);
         ``True`` always frees it, ``False`` never. The baselines keep
         COLMAP's default (held).
+    robust_refinement : bool or None
+        Our start: end the global refinement with a Cauchy loss at the
+        residuals' scale. ``None`` (default) does where a coherent minority
+        of outliers shows (``mapping.has_coherent_outliers``: a moving
+        object's tracks), ``True`` always, ``False`` never.
     final_model : str
         Our start: the model of the final cameras (:mod:`radialinit.final_model`):
         ``SIMPLE_DIVISION`` (default, the calibrated camera refined),
@@ -107,6 +111,7 @@ class ReconstructOptions:
     threshold_px: float = 2.0
     min_pair_inliers: int = 100
     refine_principal_point: bool | None = None
+    robust_refinement: bool | None = None
     final_model: str = "SIMPLE_DIVISION"
     show_progress: bool = True
     overwrite: bool = False
@@ -130,9 +135,9 @@ class ReconstructOptions:
         check_final_model(self.final_model)
         if not isinstance(self.min_pair_inliers, int) or self.min_pair_inliers < 8:
             raise ValueError(f"min_pair_inliers must be an integer >= 8, got {self.min_pair_inliers!r}")
-        if self.refine_principal_point not in (None, True, False):
-            raise ValueError(f"refine_principal_point must be None (automatic), True or False, "
-                             f"got {self.refine_principal_point!r}")
+        for name in ("refine_principal_point", "robust_refinement"):
+            if getattr(self, name) not in (None, True, False):
+                raise ValueError(f"{name} must be None (automatic), True or False, got {getattr(self, name)!r}")
         for name in ("show_progress", "overwrite", "skip_unreadable",
                      "modify_input_database"):
             if not isinstance(getattr(self, name), bool):
@@ -247,19 +252,22 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
             info, votes
     po_free = pipeline_options(opts.num_threads, opts.seed, image_dir, cams, refine_intrinsics=True)
     refined = _refine(models, cache, po_free, calib, opts, info, timings)
-    info["cameras_kept_calibrated"] = {str(c): why for _, kept in refined for c, why in kept.items()}
+    info["cameras_kept_calibrated"] = {str(c): why for _, kept, _ in refined for c, why in kept.items()}
     info["fallback"] = None
-    models = [rec for rec, _ in refined]
+    models = [rec for rec, _, _ in refined]
     if opts.final_model != "SIMPLE_DIVISION":
         with _step(f"final camera model ({opts.final_model})", timings):
-            models, info["final_model"] = upgrade_models(models, cache, po_free, opts.final_model, calib, opts.seed)
+            models, info["final_model"] = upgrade_models(models, cache, po_free, opts.final_model, calib, opts.seed,
+                                                         [robust for _, _, robust in refined])
     return models, info, votes
 
 
 def _refine(models, cache, options, calib: dict, opts: ReconstructOptions, info: dict, timings: dict) -> list:
     """The guarded global refinement of every model, with the principal points
     that no image circle gave freed, held or chosen by the data
-    (``opts.refine_principal_point`` True, False or None)."""
+    (``opts.refine_principal_point`` True, False or None), ending with a
+    robust loss where a coherent minority of outliers shows. Returns
+    ``(model, cameras held, robust)`` per model."""
     refine_principal_point = opts.refine_principal_point
     candidates = [int(cid) for cid, cal in calib.items() if cal.principal_point_source != "image circle"]
     out, decisions = [], []
@@ -267,19 +275,24 @@ def _refine(models, cache, options, calib: dict, opts: ReconstructOptions, info:
     with _step("global refinement, intrinsics freed", timings), \
             spinner("global refinement (bundle adjustment)", opts.show_progress):
         for k, rec in enumerate(models):
+            num_points = rec.num_points3D()
             rec, num_outliers = without_coherent_outliers(rec, bound, opts.num_threads)
+            robust = has_coherent_outliers(num_outliers, num_points) if opts.robust_refinement is None \
+                else opts.robust_refinement
             if k == 0:
                 info["num_points_outside_the_bound_at_a_robust_optimum"] = num_outliers
+                info["robust_refinement"] = robust
             if num_outliers:
-                log.info("%d points beyond %.0f px at a robust optimum deleted before the refinement",
-                         num_outliers, bound)
+                log.info("%d of %d points beyond %.0f px at a robust optimum deleted before the refinement%s",
+                         num_outliers, num_points, bound, "; it ends with a Cauchy loss" if robust else "")
             if refine_principal_point is None:
-                rec, held, decision = refine_choosing_principal_points(rec, cache, options, candidates)
+                rec, held, decision = refine_choosing_principal_points(rec, cache, options, candidates,
+                                                                       robust=robust)
             else:
                 free = candidates if refine_principal_point else []
-                rec, held = refine_with_guard(rec, cache, options, free)
+                rec, held = refine_with_guard(rec, cache, options, free, robust=robust)
                 decision = {"candidates": candidates, "freed": free}
-            out.append((rec, held))
+            out.append((rec, held, robust))
             decisions.append(decision)
     mode = {None: "auto", True: "always", False: "never"}[refine_principal_point]
     info["principal_point_refinement"] = {"mode": mode, **decisions[0]}
