@@ -17,6 +17,7 @@ import single_lambda_checks as checks
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
 from templategen import template, zp  # noqa: E402
 from templategen.problems import f_l_8pt as problem  # noqa: E402
+from templategen.problems import f_l_8pt_f32 as chart_f32  # noqa: E402
 
 CASE = checks.Case("f_l_8pt", median_max=-10, noise_max=0.4)
 
@@ -57,3 +58,11 @@ def test_quotient_dimension_is_16_over_zp():
     assert [e.degree for e in eqs] == [3, 3, 5]
     assert sum(1 for m in template.staircase(eqs, 8) if sum(m) <= 3) == 16
 
+
+
+def test_chart_f32_has_the_same_16_solutions_over_zp():
+    """The second chart F32 = 1 (templategen/problems/f_l_8pt_f32.py): 16
+    standard monomials, all of degree <= 3, once the expansion reaches degree 10."""
+    eqs = chart_f32.equations(np.random.default_rng(3), zp.DEFAULT_PRIME)
+    assert [e.degree for e in eqs] == [4, 4, 7]
+    assert sum(1 for m in template.staircase(eqs, 10) if sum(m) <= 3) == 16

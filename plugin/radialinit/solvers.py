@@ -6,7 +6,7 @@ returns a list of every real solution it finds, finite and unfiltered.
 
 :data:`SOLVERS` is the table of this build. The default build has the public
 solvers only; the benchmark-only variants (names ending in ``_std``, ``_seed``,
-``_tuned``, ``_small``, ``_unpolished``, ``_unscaled``) are compiled in with the CMake option
+``_tuned``, ``_small``, ``_unpolished``, ``_unscaled``, ``_chart33``, ``_chart32``) are compiled in with the CMake option
 ``RADIALINIT_BENCHMARK_VARIANTS=ON`` (:data:`VARIANTS_BUILD_HINT`), and
 :func:`require` fails with that hint when a script asks for one that is missing.
 """
@@ -62,7 +62,8 @@ class SolverSpec:
 SOLVERS: dict[str, SolverSpec] = {row[0]: SolverSpec(*row) for row in _core.SOLVER_TABLE}
 
 #: Name suffixes of the benchmark-only solver variants.
-BENCHMARK_VARIANT_SUFFIXES = ("_std", "_seed", "_tuned", "_small", "_unpolished", "_unscaled")
+BENCHMARK_VARIANT_SUFFIXES = ("_std", "_seed", "_tuned", "_small", "_unpolished", "_unscaled", "_chart33",
+                              "_chart32")
 #: Whether this build has them (CMake option RADIALINIT_BENCHMARK_VARIANTS).
 BENCHMARK_VARIANTS_BUILT: bool = bool(getattr(_core, "BENCHMARK_VARIANTS", False))
 #: How to build them.

@@ -1,7 +1,11 @@
 // F + one shared λ from 8 correspondences with det F = 0 (Kukelova & Pajdla,
-// CVPR 2007), 16 solutions. Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ r²),
-// F33 = 1; the derivation of the three equations in x = (F31, F32, λ) is in
-// scripts/templategen/problems/f_l_8pt.py (the same steps, over Z_p).
+// CVPR 2007), 16 solutions. Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ r²).
+// Two affine charts of F: F33 = 1 (the paper's) and, for the instances near
+// F33 = 0 (a pure translation has F = [t]×), F32 = 1; the derivation of the
+// three equations is in scripts/templategen/problems/f_l_8pt.py and
+// f_l_8pt_f32.py (the same steps, over Z_p). Both charts share the epipolar
+// system and its Gauss–Jordan elimination; the chart is chosen per instance
+// from the distortion-free solution, which that elimination gives for free.
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -13,6 +17,7 @@
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/f_l_8pt.h"
+#include "radialinit/templates/f_l_8pt_f32.h"
 #if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/f_l_8pt_std.h"
 #endif
@@ -24,56 +29,120 @@ namespace {
 using poly::MonomialSpace;
 using poly::Polynomial;
 
-const MonomialSpace& space() {
-  static const MonomialSpace s(3, 5);
-  return s;
+// The two charts: F33 = 1 with x = (F31, F32, λ), and F32 = 1 with
+// x = (F31, F33, λ). `g_monomials`: the exponents of the 7 trailing monomials
+// [F31λ, F32λ, F33λ², F31, F32, F33λ, F33] of the epipolar monomial vector
+// (one_lambda_epipolar.h), the support of every g_i; the leading eight are F11,
+// F12, F21, F22, F13λ, F13, F23λ, F23. `row3`: where the third row of F is in x
+// (-1: the entry fixed to 1).
+struct Chart {
+  MonomialSpace space;
+  int g_monomials[7][3];
+  int row3[3];
+};
+
+const Chart& chart_f33() {
+  static const Chart c{MonomialSpace(3, 5),
+                       {{1, 0, 1}, {0, 1, 1}, {0, 0, 2}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 0}},
+                       {0, 1, -1}};
+  return c;
 }
 
-// Exponents of the 7 trailing monomials [F31λ, F32λ, λ², F31, F32, λ, 1] of the
-// epipolar monomial vector (one_lambda_epipolar.h), the support of every g_i;
-// the leading eight are F11, F12, F21, F22, F13λ, F13, F23λ, F23.
-constexpr int kGMonomials[7][3] = {{1, 0, 1}, {0, 1, 1}, {0, 0, 2}, {1, 0, 0},
-                                   {0, 1, 0}, {0, 0, 1}, {0, 0, 0}};
+const Chart& chart_f32() {
+  static const Chart c{MonomialSpace(3, 7),
+                       {{1, 0, 1}, {0, 0, 1}, {0, 1, 2}, {1, 0, 0}, {0, 0, 0}, {0, 1, 1}, {0, 1, 0}},
+                       {0, -1, 1}};
+  return c;
+}
 
-std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 8, 7>& G) {
-  std::vector<Polynomial> g(8, Polynomial(space()));
+std::vector<Polynomial> g_polynomials(const Chart& chart, const Eigen::Matrix<double, 8, 7>& G) {
+  std::vector<Polynomial> g(8, Polynomial(chart.space));
   for (int i = 0; i < 8; ++i)
-    for (int k = 0; k < 7; ++k) g[i][space().index(kGMonomials[k])] = G(i, k);
+    for (int k = 0; k < 7; ++k) g[i][chart.space.index(chart.g_monomials[k])] = G(i, k);
   return g;
 }
 
+Polynomial row3_entry(const Chart& chart, int j) {
+  return chart.row3[j] < 0 ? Polynomial::constant(chart.space, 1.0)
+                           : Polynomial::variable(chart.space, chart.row3[j]);
+}
+
 // The epipolar remainders λ F13 + g5, λ F23 + g7 and det F.
-std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
-  const MonomialSpace& s = space();
-  const Polynomial lambda = Polynomial::variable(s, 2);
+std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Polynomial>& g) {
+  const Polynomial lambda = Polynomial::variable(chart.space, 2);
   const Polynomial f13 = -g[5], f23 = -g[7];
-  const Polynomial F[9] = {-g[0], -g[1], f13, -g[2], -g[3], f23, Polynomial::variable(s, 0),
-                           Polynomial::variable(s, 1), Polynomial::constant(s, 1.0)};
+  const Polynomial F[9] = {-g[0], -g[1], f13, -g[2], -g[3], f23, row3_entry(chart, 0),
+                           row3_entry(chart, 1), row3_entry(chart, 2)};
   return {lambda * f13 + g[4], lambda * f23 + g[6], poly::det3(F)};
+}
+
+// F of the chart at the solution x.
+Eigen::Matrix3d chart_matrix(const Chart& chart, const std::vector<Polynomial>& g, const double* x) {
+  Eigen::Matrix3d F;
+  F << -g[0].evaluate(x), -g[1].evaluate(x), -g[5].evaluate(x), -g[2].evaluate(x),
+      -g[3].evaluate(x), -g[7].evaluate(x), 0.0, 0.0, 0.0;
+  for (int j = 0; j < 3; ++j) F(2, j) = chart.row3[j] < 0 ? 1.0 : x[chart.row3[j]];
+  return F;
+}
+
+// (F31 : F32 : F33) of the distortion-free solution: at λ = 0 the rows of F13λ
+// and F23λ say g5 = g7 = 0, two linear equations in F31, F32 and F33 (the
+// trailing monomial 1 of the chart F33 = 1).
+Eigen::Vector3d undistorted_row3(const Eigen::Matrix<double, 8, 7>& G) {
+  const Eigen::Vector3d a(G(4, 3), G(4, 4), G(4, 6)), b(G(6, 3), G(6, 4), G(6, 6));
+  return a.cross(b);
+}
+
+// G of the images with the first one's x and y exchanged (a reflection, which
+// keeps the division model): F11 ↔ F12, F21 ↔ F22, F31 ↔ F32, so that the chart
+// F32 = 1 serves F31 = 1 too. The leading columns (rows of G) and the trailing
+// ones (columns of G) swap in pairs.
+Eigen::Matrix<double, 8, 7> reflect_first(const Eigen::Matrix<double, 8, 7>& G) {
+  Eigen::Matrix<double, 8, 7> R = G;
+  R.row(0).swap(R.row(1));
+  R.row(2).swap(R.row(3));
+  R.col(0).swap(R.col(1));
+  R.col(3).swap(R.col(4));
+  return R;
 }
 
 // Polishing iterations (Gauss-Newton on the original constraints) per solution.
 constexpr int kPolishIterations = 3;
 
-// `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h);
-// the polishing runs on them too.
-int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2,
-               bool polish, bool rescale, RadialSolutions* out) {
+// Which chart solves: the better one for the instance, or (benchmark
+// variants) always the one given.
+enum class ChartChoice { kBest, kF33, kF32 };
+
+const poly::TemplateSolver& f32_solver() {
+  static const poly::TemplateSolver solver(templates::f_l_8pt_f32::data(), chart_f32().space);
+  return solver;
+}
+
+// `f33_solver`: the template of the chart F33 = 1. The chart F32 = 1 (or, with
+// the first image reflected, F31 = 1) serves the instances whose distortion-free
+// solution has |F33| below the larger of |F31| and |F32|. `rescale`: solve on
+// the coordinates scaled to RMS radius 1 (coordinate_scale.h); the polishing
+// runs on them too.
+int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const Points2& x1,
+               const Points2& x2, bool polish, bool rescale, RadialSolutions* out) {
   out->clear();
   const CoordinateScale scale(x1, x2, rescale);
   const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
   Eigen::Matrix<double, 8, 7> G;
   ImageFrame frame;
   if (!eliminate_one_lambda<8>(y1, y2, &G, &frame)) return 0;
-  const std::vector<Polynomial> g = g_polynomials(G);
+  const Eigen::Vector3d row3 = undistorted_row3(G).cwiseAbs();
+  const bool second =
+      choice == ChartChoice::kF32 || (choice == ChartChoice::kBest && row3(2) < row3.head<2>().maxCoeff());
+  const bool reflect = second && row3(0) > row3(1);
+  const Chart& chart = second ? chart_f32() : chart_f33();
+  const std::vector<Polynomial> g = g_polynomials(chart, reflect ? reflect_first(G) : G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
-  solver.solve(reduced_system(g), &xs);
+  (second ? f32_solver() : f33_solver).solve(reduced_system(chart, g), &xs);
   for (const Eigen::VectorXd& x : xs) {
-    Eigen::Matrix3d F;
-    F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
-        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), -g[7].evaluate(x.data()), x(0), x(1),
-        1.0;
+    Eigen::Matrix3d F = chart_matrix(chart, g, x.data());
+    if (reflect) F.col(0).swap(F.col(1));
     F = frame.undo(F);
     if (!F.allFinite()) continue;
     double mu = x(2);
@@ -87,28 +156,38 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
   return static_cast<int>(out->size());
 }
 
+const poly::TemplateSolver& f33_solver() {
+  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), chart_f33().space);
+  return solver;
+}
+
 }  // namespace
 
 int f_l_8pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
-  return solve_with(solver, x1, x2, true, true, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, x1, x2, true, true, out);
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
 int f_l_8pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
-  return solve_with(solver, x1, x2, true, false, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, x1, x2, true, false, out);
 }
 
 int f_l_8pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), space());
-  return solve_with(solver, x1, x2, false, true, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, x1, x2, false, true, out);
 }
 
 int f_l_8pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l_8pt_std::data(), space());
-  return solve_with(solver, x1, x2, true, true, out);
+  static const poly::TemplateSolver solver(templates::f_l_8pt_std::data(), chart_f33().space);
+  return solve_with(solver, ChartChoice::kBest, x1, x2, true, true, out);
+}
+
+int f_l_8pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(f33_solver(), ChartChoice::kF33, x1, x2, true, true, out);
+}
+
+int f_l_8pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(f33_solver(), ChartChoice::kF32, x1, x2, true, true, out);
 }
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS

@@ -49,6 +49,10 @@ const std::vector<SolverInfo>& solver_table() {
        "f_l_8pt without the final Gauss-Newton polishing of each solution; for benchmarking"},
       {"f_l_8pt_std", 8, false, 16, false, true, f_l_8pt_std,
        "f_l_8pt with a fixed (standard) basis instead of basis selection; for benchmarking"},
+      {"f_l_8pt_chart33", 8, false, 16, false, true, f_l_8pt_chart33,
+       "f_l_8pt always in the chart F33 = 1 (singular for pure translation); for benchmarking"},
+      {"f_l_8pt_chart32", 8, false, 16, false, true, f_l_8pt_chart32,
+       "f_l_8pt always in the chart F32 = 1 (F31 = 1 when larger); for benchmarking"},
 #endif
   };
   return table;
@@ -57,7 +61,7 @@ const std::vector<SolverInfo>& solver_table() {
 bool benchmark_variants_built() { return RADIALINIT_BENCHMARK_VARIANTS != 0; }
 
 bool is_benchmark_variant(const std::string& name) {
-  for (const char* suffix : {"_std", "_seed", "_tuned", "_small", "_unpolished", "_unscaled"}) {
+  for (const char* suffix : {"_std", "_seed", "_tuned", "_small", "_unpolished", "_unscaled", "_chart33", "_chart32"}) {
     const std::string s(suffix);
     if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) return true;
   }

@@ -24,10 +24,13 @@ int e_l_6pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int e_l_6pt_tuned(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
-// f_l_8pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed basis.
+// f_l_8pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed basis;
+// _chart33, _chart32: always the chart F33 = 1 (the solver before issue 13), always F32 = 1.
 int f_l_8pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l_8pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l_8pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l_8pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l_8pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
 #endif
 
 }  // namespace radialinit

@@ -46,26 +46,34 @@ def epipolar_rows(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
                      r1 * r2, a, b, r1 + r2, one], axis=1)
 
 
-def reduced_system(g: list[Poly], x: list[Poly]) -> list[Poly]:
-    """The three equations from the eight g_i (index 0..7)."""
+def chart_system(g: list[Poly], x: list[Poly], row3: list[Poly]) -> list[Poly]:
+    """The three equations from the eight g_i (index 0..7), F's third row
+    being `row3` (the chart: which entry is 1, which are variables)."""
     f13, f23 = -g[5], -g[7]
-    one = Poly.const(1, NVARS, g[0].p)
     return [
         x[LAM] * f13 + g[4],
         x[LAM] * f23 + g[6],
-        det3([[-g[0], -g[1], f13], [-g[2], -g[3], f23], [x[F31], x[F32], one]]),
+        det3([[-g[0], -g[1], f13], [-g[2], -g[3], f23], row3]),
     ]
 
 
-def equations(rng: np.random.Generator, p: int) -> list[Poly]:
-    """A random instance over Z_p: random point coordinates, G–J elimination mod p."""
+def reduced_system(g: list[Poly], x: list[Poly]) -> list[Poly]:
+    return chart_system(g, x, [x[F31], x[F32], Poly.const(1, NVARS, g[0].p)])
+
+
+def random_g(rng: np.random.Generator, p: int, g_monomials: list[tuple]) -> list[Poly]:
+    """The eight g_i of a random instance over Z_p (random point coordinates,
+    G–J elimination mod p), the trailing monomials read as `g_monomials`."""
     pts = zp.random_elements(rng, (8, 4), p)
-    C = epipolar_rows(pts[:, :2], pts[:, 2:]) % p
-    R, piv = zp.rref(C, p)
+    R, piv = zp.rref(epipolar_rows(pts[:, :2], pts[:, 2:]) % p, p)
     if list(piv) != list(range(8)):
         raise ArithmeticError("non-generic instance (G–J pivots)")
-    g = [Poly({m: R[i, 8 + k] for k, m in enumerate(G_MONOMIALS)}, NVARS, p) for i in range(8)]
-    return reduced_system(g, [Poly.var(i, NVARS, p) for i in range(NVARS)])
+    return [Poly({m: R[i, 8 + k] for k, m in enumerate(g_monomials)}, NVARS, p) for i in range(8)]
+
+
+def equations(rng: np.random.Generator, p: int) -> list[Poly]:
+    """A random instance over Z_p."""
+    return reduced_system(random_g(rng, p, G_MONOMIALS), [Poly.var(i, NVARS, p) for i in range(NVARS)])
 
 
 def multipliers() -> list[list[tuple]]:
