@@ -46,6 +46,14 @@ def test_refinement_frees_the_intrinsics_within_the_guard(room_model):
     assert errs["rotation_error_deg_median"] < 0.3 and errs["ray_angle_error_deg_mean"] < 0.1
 
 
+def test_a_zero_robust_scale_falls_back_to_least_squares(room_model):
+    model, _, _ = room_model
+    start = copy.deepcopy(model)
+    start.camera(1).params = [315.0, 320.0, 240.0, -0.36]
+    mapping.refine_globally(start, num_threads=THREADS, cauchy_scale_px=0.0)  # Ceres would fail on a NaN cost
+    assert start.camera(1).params[0] == pytest.approx(300.0, rel=0.01)
+
+
 def test_a_camera_moved_beyond_its_bounds_is_held(room_model):
     model, cache, po = room_model
     start = copy.deepcopy(model)

@@ -43,11 +43,11 @@ MAX_PRINCIPAL_POINT_CHANGE = 0.05  # of max(width, height)
 # wanders 9 px off, 2.1 deg); room_division 0. The gain bound guards large models, where a
 # misfit-absorbing shift can pass the sigma test.
 MIN_PRINCIPAL_POINT_SIGMAS = 3.0
+MIN_PRINCIPAL_POINT_GAIN = 0.005
 # Points beyond the filter bound at a robust optimum, as a fraction of all: 4 px is 8-10 residual
 # sigmas, which Gaussian noise never reaches. Measured: the rendered rig 1.8-4.6 % (a moving hand),
 # the real sets 0.1 % (boofcv, 1 of 1 007) and 0.6 % (babelcalib, 13 of 2 132), the other rendered scenes 0.
 MIN_COHERENT_OUTLIER_FRACTION = 0.01
-MIN_PRINCIPAL_POINT_GAIN = 0.005
 
 
 def pipeline_options(num_threads: int, seed: int, image_dir, cameras=(), refine_intrinsics: bool = True,
@@ -133,9 +133,7 @@ def refine_globally(reconstruction, refine_principal_point: bool = False, num_th
         refine_extra_params=refine_extra_params,
         print_summary=False,
     )
-    if cauchy_scale_px is not None:
-        ba.ceres.loss_function_type = pycolmap.LossFunctionType.CAUCHY
-        ba.ceres.loss_function_scale = float(cauchy_scale_px)
+    _set_loss(ba, cauchy_scale_px)
     ba.ceres.solver_options.num_threads = num_threads
     ba.ceres.solver_options.max_num_iterations = 200
     config = pycolmap.BundleAdjustmentConfig()
@@ -149,6 +147,15 @@ def refine_globally(reconstruction, refine_principal_point: bool = False, num_th
     adjuster.solve()
     reconstruction.update_point_3d_errors()
     return adjuster
+
+
+def _set_loss(ba: pycolmap.BundleAdjustmentOptions, cauchy_scale_px: float | None) -> None:
+    """A Cauchy loss of that scale on ``ba``; least squares for None or a scale
+    that is not positive (residuals of zero: nothing to down-weight, and
+    Ceres's Cauchy loss at scale 0 makes every cost NaN)."""
+    if cauchy_scale_px is not None and cauchy_scale_px > 0:
+        ba.ceres.loss_function_type = pycolmap.LossFunctionType.CAUCHY
+        ba.ceres.loss_function_scale = float(cauchy_scale_px)
 
 
 def residual_scale(reconstruction) -> float:
@@ -344,9 +351,7 @@ def iterative_refinement(rec, cache, options, refine_principal_point: bool = Fal
     ba = options.get_global_bundle_adjustment()
     ba.refine_focal_length = ba.refine_extra_params = True
     ba.refine_principal_point = refine_principal_point
-    if cauchy_scale_px is not None:
-        ba.ceres.loss_function_type = pycolmap.LossFunctionType.CAUCHY
-        ba.ceres.loss_function_scale = float(cauchy_scale_px)
+    _set_loss(ba, cauchy_scale_px)
     mapper = pycolmap.IncrementalMapper(cache)
     mapper.begin_reconstruction(rec)
     mapper.iterative_global_refinement(max_refinements, options.ba_global_max_refinement_change,

@@ -113,6 +113,11 @@ constexpr int kPolishIterations = 3;
 // variants) always the one given.
 enum class ChartChoice { kBest, kF33, kF32 };
 
+const poly::TemplateSolver& f33_solver() {
+  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), chart_f33().space);
+  return solver;
+}
+
 const poly::TemplateSolver& f32_solver() {
   static const poly::TemplateSolver solver(templates::f_l_8pt_f32::data(), chart_f32().space);
   return solver;
@@ -154,11 +159,6 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
     out->push_back({canonical_matrix(F), lambda, lambda});
   }
   return static_cast<int>(out->size());
-}
-
-const poly::TemplateSolver& f33_solver() {
-  static const poly::TemplateSolver solver(templates::f_l_8pt::data(), chart_f33().space);
-  return solver;
 }
 
 }  // namespace
