@@ -107,6 +107,19 @@ def test_ray_angle_division_fit_of_equidistant_matches_the_documented_floor():
     assert circle < whole
 
 
+def test_rays_of_a_kannala_brandt_camera_go_beyond_90_degrees():
+    # COLMAP's cam_ray_from_img folds these rays back; a 200 deg lens has pixels up to 100 deg (the real
+    # boofcv set's rim band measured 1.07 deg of ray error folded, 0.20 deg unfolded).
+    cam = pycolmap.Camera(model="OPENCV_FISHEYE", width=640, height=720,
+                          params=[190.0, 190.0, 320.0, 360.0, -0.02, 0.01, 0.0, 0.0])
+    theta = np.radians([30.0, 85.0, 95.0, 100.0])
+    r = 190.0 * theta * (1 - 0.02 * theta ** 2 + 0.01 * theta ** 4)
+    rays = report.camera_rays(cam, np.column_stack([320.0 + r, np.full_like(r, 360.0)]))
+    np.testing.assert_allclose(np.degrees(np.arccos(rays[:, 2])), [30.0, 85.0, 95.0, 100.0], atol=1e-6)
+    assert np.all(rays[:, 1] == pytest.approx(0.0, abs=1e-12)) and np.all(rays[:, 0] > 0)
+    assert report.ray_angle_errors_deg(cam, cam, np.array([[320.0 + r[-1], 360.0]]))[0] < 1e-6
+
+
 def test_ground_truth_errors_of_the_truth_itself():
     gt = _synthetic()
     e = report.ground_truth_errors(pycolmap.Reconstruction(gt), gt)

@@ -155,9 +155,14 @@ def image_circle_grid(width: int, height: int, step_px: float = 8.0, principal_p
 
 
 def camera_rays(camera, pixels) -> np.ndarray:
-    """Unit viewing rays of pixels; the division models in closed form, valid
-    beyond 90° (COLMAP's own unprojection folds those rays back)."""
+    """Unit viewing rays of pixels, valid beyond 90° for the division models
+    (closed form) and the Kannala–Brandt ones (:func:`radialinit.final_model.kb_rays`):
+    COLMAP's own unprojection folds those rays back."""
+    from radialinit.final_model import KANNALA_BRANDT, kb_rays
+
     pixels = np.asarray(pixels, dtype=float)
+    if camera.model.name in KANNALA_BRANDT:
+        return kb_rays(camera, pixels)
     if camera.model.name in ("SIMPLE_DIVISION", "DIVISION"):
         p = camera.params
         fx, fy = (p[0], p[0]) if camera.model.name == "SIMPLE_DIVISION" else (p[0], p[1])
