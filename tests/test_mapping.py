@@ -10,6 +10,7 @@ import pytest
 from radialinit import mapping, report
 from radialinit.database import extract_and_match, open_database, quiet_colmap, reverify_pairs, write_cameras
 from radialinit.start import choose_initial_pair, seed_reconstruction
+from wrong_tracks import with_coherent_wrong_tracks
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
 ROOM = EXAMPLE / "room_division"
@@ -117,6 +118,17 @@ def test_shifts_in_sigmas_grow_with_the_shift(room_model):
     assert s_same == 0.0 and 0.0 < s_near < s_moved
 
 
+def test_shifts_in_sigmas_take_a_model_with_an_unregistered_image(room_model):
+    # A model keeps the frames of the images it did not register; the covariance needs every frame
+    # posed ("Frame does not have a valid pose" before).
+    model, _, _ = room_model
+    partial = copy.deepcopy(model)
+    partial.deregister_frame(partial.image(sorted(partial.reg_image_ids())[-1]).frame_id)
+    moved = copy.deepcopy(partial)
+    moved.camera(1).principal_point_x += 5.0
+    assert mapping.principal_point_shifts_in_sigmas(partial, moved, [1], THREADS)[1] >= 3.0
+
+
 def test_registration_bar_counts_distinct_registered_images(monkeypatch, tmp_path):
     """A real COLMAP run: the bar moves only forward to the number of distinct
     registered images and never past its total."""
@@ -163,31 +175,11 @@ def test_points_beyond_the_bound_at_a_robust_optimum_are_deleted(room_model):
     assert bad.num_points3D() == len(ids)  # the input is not changed
 
 
-def _with_coherent_wrong_tracks(model, fraction: float, scales: tuple, seed: int = 0):
-    """A copy of ``model`` in which ``fraction`` of the points have every
-    observation moved radially from the principal point, by a scale drawn
-    per point from ``scales`` (low, high): a coherent minority that a longer
-    focal partly explains, like a moving hand's."""
-    bad = copy.deepcopy(model)
-    rng = np.random.default_rng(seed)
-    ids = sorted(bad.points3D)
-    wrong = rng.choice(ids, int(fraction * len(ids)), replace=False)
-    for pid in wrong:
-        scale = rng.uniform(*scales)
-        for el in bad.point3D(pid).track.elements:
-            cam = bad.camera(bad.image(el.image_id).camera_id)
-            c = np.array([cam.principal_point_x, cam.principal_point_y])
-            p2 = bad.image(el.image_id).points2D[el.point2D_idx]
-            p2.xy = c + scale * (p2.xy - c)
-    bad.update_point_3d_errors()
-    return bad
-
-
 def test_a_coherent_minority_of_wrong_tracks_does_not_pull_the_focal(room_model):
     model, cache, po = room_model
     _, n = mapping.without_coherent_outliers(model, 4.0, THREADS)
     assert not mapping.has_coherent_outliers(n, model.num_points3D())  # clean: least squares alone
-    bad = _with_coherent_wrong_tracks(model, 0.25, (1.02, 1.12))
+    bad = with_coherent_wrong_tracks(model, 0.25, (1.02, 1.12))
     kept, n = mapping.without_coherent_outliers(bad, 4.0, THREADS)
     assert mapping.has_coherent_outliers(n, bad.num_points3D())  # 69 of 2 028 beyond the bound
     least_squares, _ = mapping.refine_with_guard(kept, cache, po)

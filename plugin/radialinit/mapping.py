@@ -282,10 +282,14 @@ def principal_point_shifts_in_sigmas(before, after, camera_ids, num_threads: int
     under the covariance of a bundle adjustment of ``after`` with every
     intrinsic free; a camera whose covariance cannot be estimated moved 0."""
     rec = copy.deepcopy(after)
+    rec.tear_down()  # the covariance needs every frame posed: a model keeps its unregistered images' frames
     adjuster = refine_globally(rec, refine_principal_point=True, num_threads=num_threads)
     cov = pycolmap.estimate_ba_covariance(pycolmap.BACovarianceOptions(), rec, adjuster)
     out = {}
     for cid in camera_ids:
+        if not rec.exists_camera(cid):  # no registered image
+            out[int(cid)] = 0.0
+            continue
         cam = rec.camera(cid)
         C = None if cov is None else cov.get_other_params_cov(cam.params)
         idx = list(cam.principal_point_idxs())
