@@ -15,6 +15,7 @@ from radialinit.cli import _options, build_parser
 from radialinit.database import extract_and_match, quiet_colmap, reverify_pairs, write_cameras
 from radialinit.pipeline import ReconstructOptions
 from radialinit.start import choose_initial_pair, seed_reconstruction
+from wrong_tracks import with_coherent_wrong_tracks
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
 ROOM = EXAMPLE / "room_division"
@@ -133,7 +134,69 @@ def test_auto_upgrades_the_camera_of_a_fisheye_lens(courtyard_model):
     assert after["ray_angle_error_deg_mean"] < 0.5 * before["ray_angle_error_deg_mean"]
     assert after["rotation_error_deg_median"] < 0.5 * before["rotation_error_deg_median"]
     assert final.num_reg_images() == model.num_reg_images()
-    assert final.num_points3D() >= 0.95 * model.num_points3D()  # re-triangulated with the new camera
+    # Re-triangulated with the new camera; the robust end deletes a few points beyond 4 sigmas.
+    deleted = info["num_points_deleted_at_the_robust_end"]
+    assert info["robust_end"] and 0 < deleted < 0.1 * model.num_points3D()
+    assert final.num_points3D() + deleted >= 0.95 * model.num_points3D()
+    # The true principal point is where the division camera has it: the data does not move it.
+    assert cam["principal_point_refined"] is False and cam["principal_point_evidence"]["shift_sigmas"] < 3.0
+
+
+def _off_centre(model, shift=(4.0, -3.0)):
+    """``model`` with its division camera's principal point moved by ``shift`` px (the true one is (320, 240))."""
+    moved = copy.deepcopy(model)
+    cam = moved.camera(1)
+    cam.principal_point_x, cam.principal_point_y = 320.0 + shift[0], 240.0 + shift[1]
+    return moved, {1: {"center": (cam.principal_point_x, cam.principal_point_y), "radius": 400.0}}
+
+
+def test_the_upgrade_frees_an_image_circles_principal_point_where_the_data_determines_it(courtyard_model):
+    # A real image circle's centre need not be the optical axis (the 200 deg set: 1.45 px apart). Here the
+    # circle says 5 px off; nine courtyard images put the principal point 0.75 px from the truth (1.1 sigmas
+    # from 1.5 px off, so a smaller shift would rightly be held).
+    model, cache, po = courtyard_model
+    moved, circles = _off_centre(model)
+    final, info = fm.upgrade_model(moved, cache, po, "auto", circles, seed=0)
+    cam = info["cameras"]["1"]
+    assert cam["model"] != "SIMPLE_DIVISION" and cam["principal_point_refined"] is True
+    assert cam["principal_point_evidence"]["shift_sigmas"] >= 3.0
+    pp = np.array(final.camera(1).principal_point_x), np.array(final.camera(1).principal_point_y)
+    assert np.hypot(pp[0] - 320.0, pp[1] - 240.0) < 1.0  # from 5 px off
+    held, held_info = fm.upgrade_model(moved, cache, po, "auto", circles, refine_principal_point=False, seed=0)
+    assert held_info["cameras"]["1"]["principal_point_refined"] is False
+    assert (held.camera(1).principal_point_x, held.camera(1).principal_point_y) == (324.0, 237.0)
+    ray = {k: report.ground_truth_errors(r, COURTYARD / "ground_truth")["ray_angle_error_deg_mean"]
+           for k, r in (("freed", final), ("held", held))}
+    assert ray["freed"] < 0.5 * ray["held"]
+
+
+def test_an_image_the_division_camera_left_out_is_registered_with_the_upgraded_one(courtyard_model):
+    model, cache, po = courtyard_model
+    partial = copy.deepcopy(model)
+    left_out = sorted(partial.reg_image_ids())[-1]
+    partial.deregister_frame(partial.image(left_out).frame_id)
+    assert not partial.image(left_out).has_pose
+    final, info = fm.upgrade_model(partial, cache, po, "auto", seed=0)
+    assert info["cameras"]["1"]["model"] != "SIMPLE_DIVISION"
+    assert final.num_reg_images() == model.num_reg_images() and final.image(left_out).has_pose
+    assert info["num_images_registered_after_the_upgrade"] == 1
+    assert final.image(left_out).num_points3D > 100  # triangulated, not only posed
+    errors = report.ground_truth_errors(final, COURTYARD / "ground_truth")
+    assert errors["rotation_error_deg_median"] < 0.2 and errors["ray_angle_error_deg_mean"] < 0.05
+
+
+def test_the_robust_end_keeps_a_coherent_minority_of_wrong_tracks_from_pulling_the_focal(courtyard_model):
+    model, cache, po = courtyard_model
+    clean, _ = fm.upgrade_model(model, cache, po, "SIMPLE_FISHEYE", seed=0)
+    bad = with_coherent_wrong_tracks(model, 0.25, (1.02, 1.12))
+    final, info = fm.upgrade_model(bad, cache, po, "SIMPLE_FISHEYE", seed=0)
+    assert info["cameras"]["1"]["model"] == "SIMPLE_FISHEYE" and info["num_points_deleted_at_the_robust_end"] > 0
+    plain, plain_info = fm.upgrade_model(bad, cache, po, "SIMPLE_FISHEYE", seed=0, robust=False)  # never
+    assert not plain_info["robust_end"] and plain_info["num_points_deleted_at_the_robust_end"] == 0
+    f_clean, f_robust, f_plain = (r.camera(1).params[0] for r in (clean, final, plain))
+    # Measured: clean 289.83, robust 289.88, plain 290.42 (the wrong tracks pull it long).
+    assert f_plain - f_clean > 0.3
+    assert abs(f_robust - f_clean) < 0.3 * (f_plain - f_clean)
 
 
 # ---------------------------------------------------------------- guard

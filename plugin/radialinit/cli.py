@@ -48,12 +48,15 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                         "always free it in the final refinement (--refine-principal-point) or never "
                         "(--no-refine-principal-point); by default it is freed and kept only where the data "
                         "determines it (a shift of at least 3 standard deviations and a 0.5 %% lower mean "
-                        "reprojection error)")
+                        "reprojection error); with --final-model, the upgraded cameras' principal points, from an "
+                        "image circle too, are tested the same way on held-out points, unless "
+                        "--no-refine-principal-point")
     p.add_argument("--robust-refinement", action=argparse.BooleanOptionalAction, default=None,
                    help="our start: end the global refinement with a Cauchy loss at the residuals' scale always "
                         "(--robust-refinement) or never (--no-robust-refinement); by default only where at "
                         "least 1 %% of the points lie beyond COLMAP's filter bound at a robust optimum (a "
-                        "coherent minority of wrong tracks, such as a moving hand's)")
+                        "coherent minority of wrong tracks, such as a moving hand's); with --final-model, also "
+                        "by default where every camera is upgraded")
     p.add_argument("--final-model", default="SIMPLE_DIVISION", metavar="MODEL",
                    help="our start: the model of the final cameras, upgraded from the calibrated division camera "
                         "after mapping: SIMPLE_DIVISION (default), DIVISION, SIMPLE_FISHEYE, FISHEYE, OPENCV_FISHEYE, "

@@ -18,9 +18,15 @@ Per camera, in this order:
    fitted up to ``MAX_COLMAP_THETA_DEG``.
 2. **Bundle adjustment with the new model** (COLMAP's, as
    :mod:`radialinit.mapping` runs it), staged: the focal lengths first, the
-   distortion then, the principal point last and only for cameras whose
-   principal point no image circle gave, and only if that lowers their
-   held-out error by ``PRINCIPAL_POINT_MARGIN``.
+   distortion then, the principal point last and only where the data
+   determines it: freed, it must move at least
+   ``mapping.MIN_PRINCIPAL_POINT_SIGMAS`` standard deviations (the upgraded
+   model's bundle-adjustment covariance) and lower the camera's held-out error
+   by ``PRINCIPAL_POINT_MARGIN``. This holds for a principal point from the
+   image circle too: the circle's centre need not be the optical axis (the
+   real 200° lens: 1.45 px apart), and the division camera could not tell,
+   because a free principal point absorbs its misfit, which the upgraded
+   model no longer has.
 3. **Evidence.** A seeded ``HELD_OUT_FRACTION`` of the 3-D points, with their
    tracks, is left out of every candidate's adjustment; afterwards each is
    re-adjusted with the fitted cameras and poses held and its observations'
@@ -34,6 +40,17 @@ Per camera, in this order:
 5. **Final.** The chosen cameras on the whole model: the staged adjustment,
    then COLMAP's iterative global refinement (re-triangulation, track
    completion and merging, filtering), so that every point uses them.
+6. **The remaining images.** Images that mapping with the division camera
+   did not register are tried again with the upgraded cameras (held), by
+   COLMAP's incremental mapper, and the refinement of 5 is repeated when any
+   registers.
+7. **Robust end.** Where every camera is upgraded (or the division
+   refinement was robust already): the refinement with a Cauchy loss, then
+   the points beyond ``MAX_POINT_ERROR_SIGMAS`` at that optimum deleted and a
+   last robust adjustment. The division refinement gates its robust pass
+   because a Cauchy loss down-weights the rim, where a division camera
+   misfits a real lens; an upgraded camera fits it, and what the loss then
+   down-weights are wrong tracks (a moving hand, T-junctions).
 """
 
 from __future__ import annotations
@@ -47,7 +64,9 @@ import pycolmap
 from scipy.optimize import least_squares
 
 from radialinit import division
-from radialinit.mapping import camera_drift, iterative_refinement, refine_globally, residual_scale
+from radialinit.mapping import (MIN_PRINCIPAL_POINT_SIGMAS, camera_drift, iterative_refinement,
+                                principal_point_shifts_in_sigmas, refine_globally, residual_scale,
+                                without_coherent_outliers)
 
 log = logging.getLogger(__name__)
 
@@ -61,10 +80,18 @@ AUTO_CANDIDATES = ("SIMPLE_FISHEYE", "SIMPLE_DIVISION", "DIVISION", "OPENCV_FISH
 KANNALA_BRANDT = ("SIMPLE_FISHEYE", "FISHEYE", "OPENCV_FISHEYE")
 HELD_OUT_FRACTION = 0.15
 AUTO_MARGIN = 0.03  # a model with fewer parameters is kept within this (relative) of the lowest held-out error
-# Freeing a principal point must lower its camera's held-out error by this (relative): on a 3-view
-# excerpt a 0.6 % gain moved it 1.6 px off the truth (ray error 0.10° -> 0.35°).
-PRINCIPAL_POINT_MARGIN = 0.03
+# Freeing a principal point must also lower its camera's held-out error by this (relative). Measured
+# (shift in sigmas on the trial, held-out gain): the real 200° set 10.9, 1.5 % (its circle's centre
+# 1.45 px from the calibration's, freed 0.5 px); the real 180° set 3.0, 1.0 % (ray error 0.15° ->
+# 0.08°: a thin margin); held: the rendered courtyard 0.4; the rig's cameras 0.8-7.7 sigmas with
+# held-out changes of -1.3 ... +0.24 % (their circles give them within 0.1 px).
+PRINCIPAL_POINT_MARGIN = 0.005
 MAX_ERROR_PX = 4.0  # held-out errors are truncated here (COLMAP's filtering bound)
+# The robust end deletes points beyond this many residual sigmas at a robust optimum (a Gaussian
+# observation exceeds it with probability 3e-4). Measured, whole runs with `auto` (points deleted;
+# README "The final camera model"): the rig 8.3-8.6 % (the moving hand; seed 1's cam3 0.091° ->
+# 0.026° of ray error), the courtyard 6.9 % (rotation 0.046° -> 0.027°), the real sets 7.0 % and 4.1 %.
+MAX_POINT_ERROR_SIGMAS = 4.0
 MAX_COLMAP_THETA_DEG = 89.5  # COLMAP's fisheye models stop at 90°
 MAX_FIT_THETA_DEG = 175.0  # the Kannala–Brandt identity's reach with KB_SCALE = 2
 KB_SCALE = 2.0
@@ -284,6 +311,11 @@ def evaluate_model(rec, held: dict, models: dict, circles: dict, free_pp=(), num
     ``num_held_out_observations``, ``num_params``, ``params`` (named),
     ``ray_fit`` (the fit to the division camera), ``drift`` (:func:`radialinit.mapping.camera_drift`,
     or None) and ``num_observations_dropped`` (those it cannot project)."""
+    return _trial(rec, held, models, circles, free_pp, num_threads)[1]
+
+
+def _trial(rec, held: dict, models: dict, circles: dict, free_pp=(), num_threads: int = -1):
+    """:func:`evaluate_model`'s adjusted copy of ``rec`` and its evidence."""
     trial = copy.deepcopy(rec)
     for pid in held:
         trial.delete_point3D(pid)
@@ -297,7 +329,7 @@ def evaluate_model(rec, held: dict, models: dict, circles: dict, free_pp=(), num
                     "params": dict(zip([n.strip() for n in cam.params_info.split(",")], map(float, cam.params))),
                     "ray_fit": fits[cid], "drift": camera_drift(rec.camera(cid), cam, check_lambda=False),
                     "num_observations_dropped": dropped.get(cid, 0)}
-    return out
+    return trial, out
 
 
 # --------------------------------------------------------------- choice
@@ -335,8 +367,8 @@ def _px(entry: dict) -> str:
     return "unmeasured" if e is None else f"{e:.4f} px"
 
 
-def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = None, free_pp=(), seed: int = 0,
-                  robust: bool = False):
+def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = None,
+                  refine_principal_point: bool | None = None, seed: int = 0, robust: bool | None = None):
     """The final cameras of one reconstruction (module docstring).
 
     Parameters
@@ -351,13 +383,16 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
         One of ``FINAL_MODELS``.
     circles : dict, optional
         Camera id → image circle (``center``, ``radius``) where one was detected.
-    free_pp : iterable of int
-        Cameras whose principal point may be refined (no image circle gave it).
+    refine_principal_point : bool or None
+        None: each upgraded camera's principal point is freed where the data
+        determines it (:func:`_choose_principal_points`); True: also freed,
+        unconditionally, where no image circle gave it; False: all held.
     seed : int
         Seed of the held-out choice.
-    robust : bool
-        End the final refinement with a Cauchy loss at the residuals' scale,
-        as the division camera's was (:func:`radialinit.mapping.has_coherent_outliers`).
+    robust : bool or None
+        End with :func:`_robust_end`: True (the division refinement was
+        robust, :func:`radialinit.mapping.has_coherent_outliers`, or the user
+        asked), False (never), None (where every camera is upgraded).
 
     Returns
     -------
@@ -378,16 +413,12 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
         model, reason = _choose({m: runs[m][cid] for m in names}, final_model)
         cameras[cid] = {"model": model, "reason": reason, "principal_point_refined": False,
                         "candidates": {m: runs[m][cid] for m in names}}
-    models = {cid: c["model"] for cid, c in cameras.items()}
-    pp = [cid for cid in free_pp if models[cid] != "SIMPLE_DIVISION"]
-    if pp:
-        with_pp = evaluate_model(rec, held, models, circles, pp, threads)
-        for cid in pp:
-            without = cameras[cid]["candidates"][models[cid]]
-            cameras[cid]["principal_point_refined"] = _better(with_pp[cid], without, PRINCIPAL_POINT_MARGIN)
-            cameras[cid]["principal_point_evidence"] = with_pp[cid]
-    final = _final(rec, cache, options, cameras, circles, robust)
+    if refine_principal_point is not False:
+        _choose_principal_points(rec, held, cameras, circles, bool(refine_principal_point), threads)
+    final, added, deleted = _final(rec, cache, options, cameras, circles, robust)
     info = {"requested": final_model, "held_out_fraction": HELD_OUT_FRACTION, "seed": seed,
+            "num_images_registered_after_the_upgrade": added, "robust_end": deleted is not None,
+            "num_points_deleted_at_the_robust_end": deleted or 0,
             "num_held_out_points": len(held), "num_held_out_observations": sum(len(t) for _, t in held.values()),
             "cameras": {str(cid): c for cid, c in cameras.items()}}
     for cid, c in sorted(cameras.items()):
@@ -396,11 +427,39 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
     return final, info
 
 
-def _final(rec, cache, options, cameras: dict, circles: dict, robust: bool = False):
-    """The chosen models on the whole of ``rec`` (:func:`_adjust`, then COLMAP's
-    iterative refinement, again with a Cauchy loss if ``robust``); a camera
-    that drifts there keeps its division camera (``cameras`` updated with why)
-    and the final is redone."""
+def _choose_principal_points(rec, held: dict, cameras: dict, circles: dict, forced: bool, num_threads: int) -> None:
+    """Sets ``principal_point_refined`` of each upgraded camera of ``cameras``:
+    with every upgraded principal point freed (:func:`_trial`), a camera's is
+    kept free if it moved at least ``MIN_PRINCIPAL_POINT_SIGMAS`` and lowered
+    its held-out error by ``PRINCIPAL_POINT_MARGIN`` (or if ``forced`` and no
+    image circle gave it); ``principal_point_evidence`` says why."""
+    models = {cid: c["model"] for cid, c in cameras.items()}
+    candidates = [cid for cid, m in models.items() if m != "SIMPLE_DIVISION"]
+    if not candidates:
+        return
+    held_trial, held_evidence = _trial(rec, held, models, circles, (), num_threads)
+    free_trial, free_evidence = _trial(rec, held, models, circles, candidates, num_threads)
+    sigmas = principal_point_shifts_in_sigmas(held_trial, free_trial, candidates, num_threads)
+    for cid in candidates:
+        determined = (sigmas[cid] >= MIN_PRINCIPAL_POINT_SIGMAS
+                      and _better(free_evidence[cid], held_evidence[cid], PRINCIPAL_POINT_MARGIN))
+        cameras[cid]["principal_point_refined"] = determined or (forced and cid not in circles)
+        cameras[cid]["principal_point_evidence"] = {
+            **free_evidence[cid], "shift_sigmas": sigmas[cid],
+            "held_out_error_px_held": held_evidence[cid]["held_out_error_px"]}
+        log.info("camera %d: principal point %s (freed: %.2f sigmas, held-out error %s -> %s)", cid,
+                 "freed" if cameras[cid]["principal_point_refined"] else "held", sigmas[cid],
+                 _px(held_evidence[cid]), _px(free_evidence[cid]))
+
+
+def _final(rec, cache, options, cameras: dict, circles: dict, robust: bool | None = None):
+    """The chosen models on the whole of ``rec``: :func:`_adjust`, COLMAP's
+    iterative refinement, :func:`_register_remaining` (and the refinement
+    again if any registers), then :func:`_robust_end` if ``robust``, or if
+    it is None and every camera is upgraded. A camera that drifts keeps its division camera
+    (``cameras`` updated with why) and the final is redone. Returns the model,
+    how many images registered after the upgrade, and the robust end's
+    deleted points (None without it)."""
     while True:  # ends: a camera kept as SIMPLE_DIVISION never drifts here
         final = copy.deepcopy(rec)
         models = {cid: c["model"] for cid, c in cameras.items()}
@@ -414,13 +473,16 @@ def _final(rec, cache, options, cameras: dict, circles: dict, robust: bool = Fal
         for cid, cam in final.cameras.items():
             final_cache.cameras[cid] = cam
         iterative_refinement(final, final_cache, options)
-        if robust:
-            iterative_refinement(final, final_cache, options, cauchy_scale_px=residual_scale(final))
+        if (added := _register_remaining(final, final_cache, options)):
+            iterative_refinement(final, final_cache, options)
+        deleted = None
+        if robust or (robust is None and all(m != "SIMPLE_DIVISION" for m in models.values())):
+            final, deleted = _robust_end(final, final_cache, options)
         final.update_point_3d_errors()
         drifted = {cid: why for cid, cam in final.cameras.items() if models[cid] != "SIMPLE_DIVISION"
                    and (why := camera_drift(rec.camera(cid), cam, check_lambda=False))}
         if not drifted:
-            return final
+            return final, added, deleted
         for cid, why in drifted.items():
             log.warning("camera %d: %s drifted in the final adjustment (%s); keeping the division camera",
                         cid, models[cid], why)
@@ -428,15 +490,57 @@ def _final(rec, cache, options, cameras: dict, circles: dict, robust: bool = Fal
                                 reason=f"{models[cid]} drifted in the final adjustment ({why})")
 
 
+def _robust_end(rec, cache, options):
+    """The iterative refinement again with a Cauchy loss at the residuals'
+    scale, the points whose error at that optimum exceeds ``MAX_POINT_ERROR_SIGMAS``
+    of the scale deleted, and a last robust adjustment (no re-triangulation,
+    which would bring their tracks back). Returns the model and the number
+    of points deleted."""
+    iterative_refinement(rec, cache, options, cauchy_scale_px=residual_scale(rec))
+    scale = residual_scale(rec)
+    out, deleted = without_coherent_outliers(rec, MAX_POINT_ERROR_SIGMAS * scale, options.num_threads)
+    if deleted:
+        refine_globally(out, num_threads=options.num_threads, cauchy_scale_px=residual_scale(out))
+    log.info("final model: %d of %d points beyond %.2f px (%.0f sigmas) at a robust optimum deleted", deleted,
+             rec.num_points3D(), MAX_POINT_ERROR_SIGMAS * scale, MAX_POINT_ERROR_SIGMAS)
+    return out, deleted
+
+
+def _register_remaining(rec, cache, options) -> int:
+    """The images of ``cache`` that ``rec`` lacks, registered into it where
+    they can be by COLMAP's incremental mapper (the next best image first,
+    each triangulated and locally adjusted with the cameras held); returns
+    how many were."""
+    mapper = pycolmap.IncrementalMapper(cache)
+    mapper.begin_reconstruction(rec)
+    mapper_options, triangulation = options.get_mapper(), options.get_triangulation()
+    local_ba = options.get_local_bundle_adjustment()
+    local_ba.refine_focal_length = local_ba.refine_principal_point = local_ba.refine_extra_params = False
+    added, tried = 0, set()
+    while (candidates := [i for i in mapper.find_next_images(mapper_options, False) if i not in tried]):
+        image_id = candidates[0]
+        tried.add(image_id)
+        if mapper.register_next_image(mapper_options, image_id):
+            mapper.triangulate_image(triangulation, image_id)
+            mapper.iterative_local_refinement(options.ba_local_max_refinements, options.ba_local_max_refinement_change,
+                                              mapper_options, local_ba, triangulation, image_id)
+            added += 1
+            tried.clear()  # a newly registered image may make a tried one registrable
+    mapper.end_reconstruction(False)
+    if added:
+        log.info("%d image(s) that the division camera left out registered with the upgraded camera(s)", added)
+    return added
+
+
 def upgrade_models(models: list, cache, options, final_model: str, calibration: dict, seed: int = 0,
-                   robust=None):
+                   robust=None, refine_principal_point: bool | None = None):
     """:func:`upgrade_model` for every reconstruction of ``models``, with the
-    image circles and principal-point sources of ``calibration`` (camera id →
-    :class:`radialinit.calibrate.CameraCalibration`), and ``robust`` per model
-    (default: none). Returns the new models and the evidence per model
-    (largest first)."""
+    image circles of ``calibration`` (camera id →
+    :class:`radialinit.calibrate.CameraCalibration`), ``robust`` per model
+    (as :func:`upgrade_model`'s; default None) and ``refine_principal_point``. Returns the new models
+    and the evidence per model (largest first)."""
     circles = {cid: cal.image_circle for cid, cal in calibration.items() if cal.image_circle}
-    free_pp = [cid for cid, cal in calibration.items() if cal.principal_point_source != "image circle"]
-    robust = robust or [False] * len(models)
-    out = [upgrade_model(rec, cache, options, final_model, circles, free_pp, seed, r) for rec, r in zip(models, robust)]
+    robust = robust or [None] * len(models)
+    out = [upgrade_model(rec, cache, options, final_model, circles, refine_principal_point, seed, r)
+           for rec, r in zip(models, robust)]
     return [rec for rec, _ in out], [info for _, info in out]

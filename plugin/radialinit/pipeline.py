@@ -71,13 +71,19 @@ class ReconstructOptions:
         principal point (at the image centre otherwise): ``None`` (default)
         frees it in the final refinement and keeps it only where the data
         determines it (``mapping.refine_choosing_principal_points``);
-        ``True`` always frees it, ``False`` never. The baselines keep
-        COLMAP's default (held).
+        ``True`` always frees it, ``False`` never. With a ``final_model``
+        other than ``SIMPLE_DIVISION``, the upgraded cameras' principal points,
+        those from an image circle too, are freed where the data determines
+        them (``final_model.upgrade_model``) unless this is ``False``. The
+        baselines keep COLMAP's default (held).
     robust_refinement : bool or None
         Our start: end the global refinement with a Cauchy loss at the
         residuals' scale. ``None`` (default) does where a coherent minority
         of outliers shows (``mapping.has_coherent_outliers``: a moving
-        object's tracks), ``True`` always, ``False`` never.
+        object's tracks), ``True`` always, ``False`` never. With a
+        ``final_model`` other than ``SIMPLE_DIVISION``, ``None`` also ends the
+        upgraded model robustly where every camera is upgraded
+        (``final_model._robust_end``).
     final_model : str
         Our start: the model of the final cameras (:mod:`radialinit.final_model`):
         ``SIMPLE_DIVISION`` (default, the calibrated camera refined),
@@ -258,7 +264,9 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
     if opts.final_model != "SIMPLE_DIVISION":
         with _step(f"final camera model ({opts.final_model})", timings):
             models, info["final_model"] = upgrade_models(models, cache, po_free, opts.final_model, calib, opts.seed,
-                                                         [robust for _, _, robust in refined])
+                                                         [True if robust else opts.robust_refinement
+                                                          for _, _, robust in refined],
+                                                         opts.refine_principal_point)
     return models, info, votes
 
 
