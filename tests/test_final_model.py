@@ -160,8 +160,8 @@ def test_the_upgrade_frees_an_image_circles_principal_point_where_the_data_deter
     cam = info["cameras"]["1"]
     assert cam["model"] != "SIMPLE_DIVISION" and cam["principal_point_refined"] is True
     assert cam["principal_point_evidence"]["shift_sigmas"] >= 3.0
-    pp = np.array(final.camera(1).principal_point_x), np.array(final.camera(1).principal_point_y)
-    assert np.hypot(pp[0] - 320.0, pp[1] - 240.0) < 1.0  # from 5 px off
+    cx, cy = final.camera(1).principal_point_x, final.camera(1).principal_point_y
+    assert np.hypot(cx - 320.0, cy - 240.0) < 1.0  # from 5 px off
     held, held_info = fm.upgrade_model(moved, cache, po, "auto", circles, refine_principal_point=False, seed=0)
     assert held_info["cameras"]["1"]["principal_point_refined"] is False
     assert (held.camera(1).principal_point_x, held.camera(1).principal_point_y) == (324.0, 237.0)
