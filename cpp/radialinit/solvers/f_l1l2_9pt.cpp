@@ -1,7 +1,11 @@
 // F + λ1 + λ2 from 9 correspondences (seed §4.1), 24 solutions.
-// Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ_i r²), F33 = 1; the derivation of
-// the four equations in x = (F31, F32, λ1, λ2) is in
-// scripts/templategen/problems/f_l1l2_9pt.py (the same steps, over Z_p).
+// Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ_i r²). Two affine charts of F:
+// F33 = 1 (the seed's) and, for the instances near F33 = 0 (a pure translation
+// has F = [t]×), F32 = 1; the derivation of the four equations is in
+// scripts/templategen/problems/f_l1l2_9pt.py and f_l1l2_9pt_f32.py (the same
+// steps, over Z_p). Both charts share the epipolar system and its Gauss–Jordan
+// elimination; the chart is chosen per instance from the distortion-free
+// solution, which that elimination gives for free (as in f_l_8pt).
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -13,7 +17,16 @@
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/f_l1l2_9pt.h"
+#include "radialinit/templates/f_l1l2_9pt_f32.h"
 #if RADIALINIT_BENCHMARK_VARIANTS
+#include "radialinit/templates/f_l1l2_9pt_f32_l1.h"
+#include "radialinit/templates/f_l1l2_9pt_f32b.h"
+#include "radialinit/templates/f_l1l2_9pt_f32b_l2.h"
+#include "radialinit/templates/f_l1l2_9pt_f32b_p4.h"
+#include "radialinit/templates/f_l1l2_9pt_f32b_p4l2.h"
+#include "radialinit/templates/f_l1l2_9pt_f32_l2.h"
+#include "radialinit/templates/f_l1l2_9pt_f32_p4.h"
+#include "radialinit/templates/f_l1l2_9pt_f32_p4l2.h"
 #include "radialinit/templates/f_l1l2_9pt_small.h"
 #include "radialinit/templates/f_l1l2_9pt_std.h"
 #endif
@@ -25,15 +38,52 @@ namespace {
 using poly::MonomialSpace;
 using poly::Polynomial;
 
-const MonomialSpace& space() {
-  static const MonomialSpace s(4, 5);
-  return s;
+// The two charts: F33 = 1 with x = (F31, F32, λ1, λ2), and F32 = 1 with
+// x = (F31, F33, λ1, λ2). `g_monomials`: the exponents of the 7 trailing
+// monomials [F32λ2, F33λ1λ2, F31, F32, F33λ1, F33λ2, F33] of the epipolar
+// monomial vector (the support of every g_i). `row3`: where the third row of F
+// is in x (-1: the entry fixed to 1).
+// `lead9`: the ninth leading monomial (F31λ2, or F33λ1λ2 for the block of
+// f_l1l2_9pt_f32b); `row`: the epipolar row in the chart's column order.
+using EpipolarRow = Eigen::Matrix<double, 1, 16> (*)(const Point2&, const Point2&);
+struct Chart {
+  MonomialSpace space;
+  int g_monomials[7][4];
+  int row3[3];
+  int lead9[4];
+  EpipolarRow row;
+};
+
+Eigen::Matrix<double, 1, 16> epipolar_row(const Point2& x1, const Point2& x2);
+Eigen::Matrix<double, 1, 16> epipolar_row_b(const Point2& x1, const Point2& x2);
+
+const Chart& chart_f33() {
+  static const Chart c{MonomialSpace(4, 5),
+                       {{0, 1, 0, 1}, {0, 0, 1, 1}, {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}},
+                       {0, 1, -1}, {1, 0, 0, 1}, epipolar_row};
+  return c;
 }
 
-// Exponents of the 7 trailing monomials [F32λ2, λ1λ2, F31, F32, λ1, λ2, 1] of
-// the epipolar monomial vector (the support of every g_i).
-constexpr int kGMonomials[7][4] = {{0, 1, 0, 1}, {0, 0, 1, 1}, {1, 0, 0, 0}, {0, 1, 0, 0},
-                                   {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}};
+const Chart& chart_f32() {
+  static const Chart c{MonomialSpace(4, 7),
+                       {{0, 0, 0, 1}, {0, 1, 1, 1}, {1, 0, 0, 0}, {0, 0, 0, 0}, {0, 1, 1, 0}, {0, 1, 0, 1}, {0, 1, 0, 0}},
+                       {0, -1, 1}, {1, 0, 0, 1}, epipolar_row};
+  return c;
+}
+
+// F32 = 1 with F33λ1λ2 in the eliminated block (f_l1l2_9pt_f32b.py): trailing
+// [F31λ2, λ2, F31, 1, F33λ1, F33λ2, F33].
+const Chart& chart_f32b() {
+  static const Chart c{MonomialSpace(4, 5),
+                       {{1, 0, 0, 1}, {0, 0, 0, 1}, {1, 0, 0, 0}, {0, 0, 0, 0}, {0, 1, 1, 0}, {0, 1, 0, 1}, {0, 1, 0, 0}},
+                       {0, -1, 1}, {0, 1, 1, 1}, epipolar_row_b};
+  return c;
+}
+
+Polynomial row3_entry(const Chart& chart, int j) {
+  return chart.row3[j] < 0 ? Polynomial::constant(chart.space, 1.0)
+                           : Polynomial::variable(chart.space, chart.row3[j]);
+}
 
 // One correspondence's row of the 9×16 epipolar system in the order [F11, F12,
 // F21, F22, F13λ1, F13, F23λ1, F23, F31λ2 | F32λ2, λ1λ2, F31, F32, λ1, λ2, 1];
@@ -46,27 +96,31 @@ Eigen::Matrix<double, 1, 16> epipolar_row(const Point2& x1, const Point2& x2) {
   return row;
 }
 
-std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 9, 7>& G) {
-  static const std::vector<int> index = [] {
-    std::vector<int> idx;
-    for (const auto& m : kGMonomials) idx.push_back(space().index(m));
-    return idx;
-  }();
-  std::vector<Polynomial> g(9, Polynomial(space()));
+// The same row with λ1λ2 (r1 r2) in the block and F31λ2 (r2 a) trailing.
+Eigen::Matrix<double, 1, 16> epipolar_row_b(const Point2& x1, const Point2& x2) {
+  const Eigen::Matrix<double, 1, 16> r = epipolar_row(x1, x2);
+  Eigen::Matrix<double, 1, 16> row;
+  row << r.head<8>(), r(10), r(8), r(9), r.tail<5>();
+  return row;
+}
+
+std::vector<Polynomial> g_polynomials(const Chart& chart, const Eigen::Matrix<double, 9, 7>& G) {
+  std::vector<Polynomial> g(9, Polynomial(chart.space));
   for (int i = 0; i < 9; ++i)
-    for (int k = 0; k < 7; ++k) g[i][index[k]] = G(i, k);
+    for (int k = 0; k < 7; ++k) g[i][chart.space.index(chart.g_monomials[k])] = G(i, k);
   return g;
 }
 
-// Eq 14: the degree 2, 3, 3, 5 equations.
-std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
-  const MonomialSpace& s = space();
-  const Polynomial f31 = Polynomial::variable(s, 0), f32 = Polynomial::variable(s, 1);
-  const Polynomial l1 = Polynomial::variable(s, 2), l2 = Polynomial::variable(s, 3);
+// Eq 14: the degree 2, 3, 3, 5 equations (F32 = 1: 3, 4, 4, 7; f32b: 3, 3, 3, 5).
+std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Polynomial>& g) {
+  const MonomialSpace& s = chart.space;
+  const Polynomial l1 = Polynomial::variable(s, 2);
   const Polynomial f13 = -g[5], f23 = -g[7];
-  const Polynomial F[9] = {-g[0], -g[1], f13, -g[2], -g[3], f23, f31, f32,
-                           Polynomial::constant(s, 1.0)};
-  std::vector<Polynomial> eqs = {f31 * l2 + g[8], l1 * f13 + g[4], l1 * f23 + g[6], poly::det3(F)};
+  const Polynomial F[9] = {-g[0], -g[1], f13, -g[2], -g[3], f23, row3_entry(chart, 0), row3_entry(chart, 1),
+                           row3_entry(chart, 2)};
+  Polynomial lead9(s);
+  lead9[s.index(chart.lead9)] = 1.0;
+  std::vector<Polynomial> eqs = {lead9 + g[8], l1 * f13 + g[4], l1 * f23 + g[6], poly::det3(F)};
   for (Polynomial& e : eqs) {
     const double m = e.max_abs();  // row scaling: comparable pivots
     if (m > 0.0) e *= 1.0 / m;
@@ -74,30 +128,101 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
   return eqs;
 }
 
+// The distortion-free solution: the least-squares 8-point F of the nine points
+// (λ1 = λ2 = 0).
+Eigen::Matrix3d undistorted_f(const Points2& x1, const Points2& x2) {
+  Eigen::Matrix<double, 9, 9> A;
+  for (int i = 0; i < 9; ++i) {
+    const Point2 &p = x1[i], &q = x2[i];
+    A.row(i) << q(0) * p(0), q(0) * p(1), q(0), q(1) * p(0), q(1) * p(1), q(1), p(0), p(1), 1.0;
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(A, Eigen::ComputeFullV);
+  const Eigen::Matrix<double, 9, 1> f = svd.matrixV().col(8);
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data());
+}
+
+// |F31|, |F32|, |F33| of F in the frame (its row 3; the swap transposes F, a
+// quarter turn of the first image maps (F31, F32) to (-F32, F31)).
+Eigen::Vector3d row3_in(const Eigen::Matrix3d& F, const ImageFrame& frame) {
+  const Eigen::Vector3d r = (frame.swap ? Eigen::Vector3d(F.col(2)) : Eigen::Vector3d(F.row(2).transpose())).cwiseAbs();
+  return frame.k1 & 1 ? Eigen::Vector3d(r(1), r(0), r(2)) : r;
+}
+
+// Which chart solves: the better one for the instance, or (benchmark
+// variants) always the one given.
+enum class ChartChoice { kBest, kF33, kF32 };
+
+// How the chart F32 = 1 is solved: its template and whether its frame is the
+// better conditioned of the two (images swapped or not) whose first image's
+// quarter turn puts the larger of |F31|, |F32| at F32 (`search_frames`), or the
+// F33 = 1 frame, turned if needed.
+struct F32Setup {
+  const poly::TemplateSolver* solver;
+  bool search_frames;
+  const Chart* chart;
+};
+
+// The chart F32 = 1 serves the instances whose distortion-free solution has
+// |F33| below kChart32Below times the larger of |F31| and |F32|, in the frame
+// whose first image's quarter turn puts that larger one at F32 (if its block
+// is regular). Its template, reduced, is less stable than F33 = 1's unreduced
+// seed template, which fails only below about 0.001; the distortion-free
+// estimate is biased (up to 0.2 for pure translations with λ1 ≠ λ2), so the
+// bound trades the two (1: 0.85% failures on generic instances against 0.25%
+// for F33 = 1 alone; 0.2: 16% on pure translations; 0.5: 0.65% and 1.5%).
+constexpr double kChart32Below = 0.1;
+
+// The frame of the chart F32 = 1 and its G: the candidates' turns put the
+// larger of |F31|, |F32| of `F0` at F32; the best conditioned one wins.
+bool eliminate_for_f32(const Points2& y1, const Points2& y2, const Eigen::Matrix3d& F0, const F32Setup& f32,
+                       ImageFrame* frame, Eigen::Matrix<double, 9, 7>* G) {
+  const bool search_frames = f32.search_frames;
+  const int first = search_frames ? 0 : (frame->swap ? 1 : 0), last = search_frames ? 1 : first;
+  double best = -1.0;
+  Eigen::Matrix<double, 9, 7> Gq;
+  for (int s = first; s <= last; ++s) {
+    ImageFrame q{s == 1, 0, 0};
+    const Eigen::Vector3d r = row3_in(F0, q);
+    if (r(0) > r(1)) q.k1 = 1;
+    double rcond = 0.0;
+    if (eliminate_in_frame<9, 16>(y1, y2, f32.chart->row, q, &Gq, &rcond) && rcond > best)
+      best = rcond, *G = Gq, *frame = q;
+  }
+  return best >= 0.0;
+}
+
 // `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h).
-int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2, bool rescale,
-               RadialSolutions* out) {
+int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const F32Setup& f32, const Points2& x1,
+               const Points2& x2, bool rescale, RadialSolutions* out) {
   out->clear();
   const CoordinateScale scale(x1, x2, rescale);
+  const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
   Eigen::Matrix<double, 9, 7> G;
   ImageFrame frame;
   // The block holds F31λ2 but not F32λ2: the first image's quarter turn matters.
-  if (!eliminate_in_best_frame<9, 16>(scale.scaled(x1), scale.scaled(x2), epipolar_row, TurnedImage::kFirst, &G,
-                                      &frame))
-    return 0;
-  const std::vector<Polynomial> g = g_polynomials(G);
+  if (!eliminate_in_best_frame<9, 16>(y1, y2, epipolar_row, TurnedImage::kFirst, &G, &frame)) return 0;
+  const Eigen::Matrix3d F0 = undistorted_f(y1, y2);
+  const Eigen::Vector3d row3 = row3_in(F0, frame);
+  bool second =
+      choice == ChartChoice::kF32 || (choice == ChartChoice::kBest && row3(2) < kChart32Below * row3.head<2>().maxCoeff());
+  if (second && !eliminate_for_f32(y1, y2, F0, f32, &frame, &G)) {
+    if (choice == ChartChoice::kF32) return 0;
+    second = false;
+  }
+  const Chart& chart = second ? *f32.chart : chart_f33();
+  const std::vector<Polynomial> g = g_polynomials(chart, G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
-  const std::vector<Polynomial> eqs = reduced_system(g);
-  solver.solve(eqs, &xs);
+  const std::vector<Polynomial> eqs = reduced_system(chart, g);
+  (second ? *f32.solver : f33_solver).solve(eqs, &xs);
   const poly::NewtonPolisher newton(eqs);
   for (Eigen::VectorXd& x : xs) {
     newton.polish(x.data(), 4);
     // Eq 13: back-substitution of the eliminated entries.
     Eigen::Matrix3d F;
     F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
-        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), -g[7].evaluate(x.data()), x(0), x(1),
-        1.0;
+        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), -g[7].evaluate(x.data()), 0.0, 0.0, 0.0;
+    for (int j = 0; j < 3; ++j) F(2, j) = chart.row3[j] < 0 ? 1.0 : x(chart.row3[j]);
     // Scaled back, a solution of far-out coordinates (ρ ≪ 1 or ≫ 1) can overflow.
     F = scale.matrix(frame.undo(F));
     const double l1 = scale.lambda(x(2)), l2 = scale.lambda(x(3));
@@ -107,29 +232,73 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
   return static_cast<int>(out->size());
 }
 
+const poly::TemplateSolver& f33_solver() {
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt::data(), chart_f33().space);
+  return solver;
+}
+
+const F32Setup& f32_setup() {
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32::data(), chart_f32().space);
+  static const F32Setup setup{&solver, false, &chart_f32()};
+  return setup;
+}
+
 }  // namespace
 
 int f_l1l2_9pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l1l2_9pt::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, f32_setup(), x1, x2, true, out);
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
 int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l1l2_9pt::data(), space());
-  return solve_with(solver, x1, x2, false, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, f32_setup(), x1, x2, false, out);
 }
 
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_std::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_std::data(), chart_f33().space);
+  return solve_with(solver, ChartChoice::kBest, f32_setup(), x1, x2, true, out);
 }
 
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_small::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_small::data(), chart_f33().space);
+  return solve_with(solver, ChartChoice::kBest, f32_setup(), x1, x2, true, out);
 }
+
+int f_l1l2_9pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(f33_solver(), ChartChoice::kF33, f32_setup(), x1, x2, true, out);
+}
+
+int f_l1l2_9pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(f33_solver(), ChartChoice::kF32, f32_setup(), x1, x2, true, out);
+}
+
+// Experiment (issue 13.1): the chart F32 = 1 alone on other templates
+// (`tmpl`), with the frame search (`fr` in the name) or without.
+#define RADIALINIT_F32_VARIANT(fn, tmpl, search, chart)                                       \
+  int fn(const Points2& x1, const Points2& x2, RadialSolutions* out) {                         \
+    static const poly::TemplateSolver solver(templates::tmpl::data(), chart().space);          \
+    static const F32Setup setup{&solver, search, &chart()};                                    \
+    return solve_with(f33_solver(), ChartChoice::kF32, setup, x1, x2, true, out);              \
+  }
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_fr_chart32, f_l1l2_9pt_f32, true, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_p4_chart32, f_l1l2_9pt_f32_p4, false, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_p4fr_chart32, f_l1l2_9pt_f32_p4, true, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_l1_chart32, f_l1l2_9pt_f32_l1, false, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_l1fr_chart32, f_l1l2_9pt_f32_l1, true, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_l2_chart32, f_l1l2_9pt_f32_l2, false, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_l2fr_chart32, f_l1l2_9pt_f32_l2, true, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_p4l2_chart32, f_l1l2_9pt_f32_p4l2, false, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_p4l2fr_chart32, f_l1l2_9pt_f32_p4l2, true, chart_f32)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_b_chart32, f_l1l2_9pt_f32b, false, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_bfr_chart32, f_l1l2_9pt_f32b, true, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_bl2_chart32, f_l1l2_9pt_f32b_l2, false, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_bl2fr_chart32, f_l1l2_9pt_f32b_l2, true, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_bp4_chart32, f_l1l2_9pt_f32b_p4, false, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_bp4fr_chart32, f_l1l2_9pt_f32b_p4, true, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_bp4l2_chart32, f_l1l2_9pt_f32b_p4l2, false, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_bp4l2fr_chart32, f_l1l2_9pt_f32b_p4l2, true, chart_f32b)
+#undef RADIALINIT_F32_VARIANT
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS
 

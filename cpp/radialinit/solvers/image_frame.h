@@ -58,4 +58,19 @@ bool eliminate_in_best_frame(const Points2& x1, const Points2& x2, Row row, Turn
   return G->allFinite();
 }
 
+// The same elimination in a given frame (f_l1l2_9pt's second chart needs the
+// first image's quarter turn that puts the larger of M31, M32 at M32), the
+// block's reciprocal condition number in *rcond; false if the block is singular.
+template <int K, int C, typename Row>
+bool eliminate_in_frame(const Points2& x1, const Points2& x2, Row row, const ImageFrame& frame,
+                        Eigen::Matrix<double, K, C - K>* G, double* rcond) {
+  Eigen::Matrix<double, K, C> A;
+  for (int i = 0; i < K; ++i) A.row(i) = row(frame.first(x1, x2, i), frame.second(x1, x2, i));
+  const Eigen::FullPivLU<Eigen::Matrix<double, K, K>> lu(A.template leftCols<K>());
+  *rcond = lu.rcond();
+  if (!(*rcond > 1e-14)) return false;
+  *G = lu.solve(A.template rightCols<C - K>());
+  return G->allFinite();
+}
+
 }  // namespace radialinit

@@ -47,28 +47,37 @@ def epipolar_rows(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
                      r2 * b, r1 * r2, a, b, r1, r2, one], axis=1)
 
 
-def reduced_system(g: list[Poly], x: list[Poly]) -> list[Poly]:
-    """Eq 14 from the nine g_i (index 0..8) and the variable polys x."""
+def chart_system(g: list[Poly], x: list[Poly], row3: list[Poly]) -> list[Poly]:
+    """Eq 14 from the nine g_i (index 0..8), F's third row being `row3` (the
+    chart: which entry is 1, which are variables)."""
     f13, f23 = -g[5], -g[7]
     return [
         x[F31] * x[L2] + g[8],
         x[L1] * f13 + g[4],
         x[L1] * f23 + g[6],
-        det3([[-g[0], -g[1], f13], [-g[2], -g[3], f23], [x[F31], x[F32], Poly.const(1, NVARS, g[0].p)]]),
+        det3([[-g[0], -g[1], f13], [-g[2], -g[3], f23], row3]),
     ]
 
 
-def equations(rng: np.random.Generator, p: int) -> list[Poly]:
-    """A random instance over Z_p: random point coordinates, G–J elimination mod p."""
+def reduced_system(g: list[Poly], x: list[Poly]) -> list[Poly]:
+    return chart_system(g, x, [x[F31], x[F32], Poly.const(1, NVARS, g[0].p)])
+
+
+def random_g(rng: np.random.Generator, p: int, g_monomials: list[tuple], columns=None) -> list[Poly]:
+    """The nine g_i of a random instance over Z_p (random point coordinates,
+    G–J elimination mod p), the trailing monomials read as `g_monomials`;
+    `columns`: the order of X's 16 columns in the system (default: X's)."""
     pts = zp.random_elements(rng, (9, 4), p)
-    x1, x2 = pts[:, :2], pts[:, 2:]
-    C = epipolar_rows(x1, x2) % p
-    R, piv = zp.rref(C, p)
+    C = epipolar_rows(pts[:, :2], pts[:, 2:])
+    R, piv = zp.rref((C if columns is None else C[:, columns]) % p, p)
     if list(piv) != list(range(9)):
         raise ArithmeticError("non-generic instance (G–J pivots)")
-    g = [Poly({m: R[i, 9 + k] for k, m in enumerate(G_MONOMIALS)}, NVARS, p) for i in range(9)]
-    x = [Poly.var(i, NVARS, p) for i in range(NVARS)]
-    return reduced_system(g, x)
+    return [Poly({m: R[i, 9 + k] for k, m in enumerate(g_monomials)}, NVARS, p) for i in range(9)]
+
+
+def equations(rng: np.random.Generator, p: int) -> list[Poly]:
+    """A random instance over Z_p."""
+    return reduced_system(random_g(rng, p, G_MONOMIALS), [Poly.var(i, NVARS, p) for i in range(NVARS)])
 
 
 def seed_multipliers() -> list[list[tuple]]:
