@@ -3,7 +3,9 @@
 camera moves forward with little rotation. Noise-free, seeded instances; the
 true λ and M must come back to tight tolerance on at least 99 % of them.
 The tolerances are about two orders of magnitude above the measured
-99th percentiles (in the comments)."""
+99th percentiles for f_l_8pt; f_l1l2_9pt's 99th percentiles (seeds 13, 14) are
+1e-9.4 … 1e-10.5 (λ) and 1e-10.5 … 1e-11.9 (M), 99.5-100 % recovered (its chart
+F33 = 1 alone: 0-1 % of pure translations, 75-82 % of forward motions)."""
 
 from __future__ import annotations
 
@@ -56,7 +58,7 @@ def closest(name: str, forward: bool, seed: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("forward", [False, True], ids=["pure_translation", "forward"])
-@pytest.mark.parametrize("name", ["f_l_8pt"])
+@pytest.mark.parametrize("name", ["f_l_8pt", "f_l1l2_9pt"])
 def test_translation_recovers_truth(name, forward):
     err = closest(name, forward, seed=13)
     ok = (err[:, 0] < LAMBDA_TOL) & (err[:, 1] < MATRIX_TOL)

@@ -2,10 +2,11 @@
 // Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ_i r²). Two affine charts of F:
 // F33 = 1 (the seed's) and, for the instances near F33 = 0 (a pure translation
 // has F = [t]×), F32 = 1; the derivation of the four equations is in
-// scripts/templategen/problems/f_l1l2_9pt.py and f_l1l2_9pt_f32.py (the same
-// steps, over Z_p). Both charts share the epipolar system and its Gauss–Jordan
-// elimination; the chart is chosen per instance from the distortion-free
-// solution, which that elimination gives for free (as in f_l_8pt).
+// scripts/templategen/problems/f_l1l2_9pt.py and f_l1l2_9pt_f32b.py (the same
+// steps, over Z_p); F32 = 1 eliminates F33λ1λ2 in place of F31λ2
+// (f_l1l2_9pt_f32b.py), which keeps its equations at degrees 3, 3, 3, 5. The
+// chart is chosen per instance from the distortion-free solution (the
+// least-squares 8-point F), as in f_l_8pt.
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -17,16 +18,10 @@
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/f_l1l2_9pt.h"
-#include "radialinit/templates/f_l1l2_9pt_f32.h"
+#include "radialinit/templates/f_l1l2_9pt_f32b_cap.h"
 #if RADIALINIT_BENCHMARK_VARIANTS
-#include "radialinit/templates/f_l1l2_9pt_f32_l1.h"
+#include "radialinit/templates/f_l1l2_9pt_f32.h"
 #include "radialinit/templates/f_l1l2_9pt_f32b.h"
-#include "radialinit/templates/f_l1l2_9pt_f32b_l2.h"
-#include "radialinit/templates/f_l1l2_9pt_f32b_p4.h"
-#include "radialinit/templates/f_l1l2_9pt_f32b_p4l2.h"
-#include "radialinit/templates/f_l1l2_9pt_f32_l2.h"
-#include "radialinit/templates/f_l1l2_9pt_f32_p4.h"
-#include "radialinit/templates/f_l1l2_9pt_f32_p4l2.h"
 #include "radialinit/templates/f_l1l2_9pt_small.h"
 #include "radialinit/templates/f_l1l2_9pt_std.h"
 #endif
@@ -152,6 +147,14 @@ Eigen::Vector3d row3_in(const Eigen::Matrix3d& F, const ImageFrame& frame) {
 // variants) always the one given.
 enum class ChartChoice { kBest, kF33, kF32 };
 
+// The chart F32 = 1 serves the instances whose distortion-free solution has
+// |F33| below kChart32Below times the larger of |F31| and |F32| (f_l_8pt's
+// bound). That estimate is biased where λ1 ≠ λ2, so a lower bound sends pure
+// translations to F33 = 1: 0.3 fails 3.5-4.5 % of tests/test_translation_charts.py's,
+// though only 0.2 % of the rotation sweep (λ1 = λ2), at 1.28x the time of F33 = 1
+// alone against 1.53x for 1 (issue 13.1).
+constexpr double kChart32Below = 1.0;
+
 // How the chart F32 = 1 is solved: its template and whether its frame is the
 // better conditioned of the two (images swapped or not) whose first image's
 // quarter turn puts the larger of |F31|, |F32| at F32 (`search_frames`), or the
@@ -160,17 +163,10 @@ struct F32Setup {
   const poly::TemplateSolver* solver;
   bool search_frames;
   const Chart* chart;
+  bool both_frames = false;
+  double below = 1.0;  // kBest: F32 = 1 where |F33| < below · max(|F31|, |F32|)
 };
 
-// The chart F32 = 1 serves the instances whose distortion-free solution has
-// |F33| below kChart32Below times the larger of |F31| and |F32|, in the frame
-// whose first image's quarter turn puts that larger one at F32 (if its block
-// is regular). Its template, reduced, is less stable than F33 = 1's unreduced
-// seed template, which fails only below about 0.001; the distortion-free
-// estimate is biased (up to 0.2 for pure translations with λ1 ≠ λ2), so the
-// bound trades the two (1: 0.85% failures on generic instances against 0.25%
-// for F33 = 1 alone; 0.2: 16% on pure translations; 0.5: 0.65% and 1.5%).
-constexpr double kChart32Below = 0.1;
 
 // The frame of the chart F32 = 1 and its G: the candidates' turns put the
 // larger of |F31|, |F32| of `F0` at F32; the best conditioned one wins.
@@ -191,30 +187,14 @@ bool eliminate_for_f32(const Points2& y1, const Points2& y2, const Eigen::Matrix
   return best >= 0.0;
 }
 
-// `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h).
-int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const F32Setup& f32, const Points2& x1,
-               const Points2& x2, bool rescale, RadialSolutions* out) {
-  out->clear();
-  const CoordinateScale scale(x1, x2, rescale);
-  const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
-  Eigen::Matrix<double, 9, 7> G;
-  ImageFrame frame;
-  // The block holds F31λ2 but not F32λ2: the first image's quarter turn matters.
-  if (!eliminate_in_best_frame<9, 16>(y1, y2, epipolar_row, TurnedImage::kFirst, &G, &frame)) return 0;
-  const Eigen::Matrix3d F0 = undistorted_f(y1, y2);
-  const Eigen::Vector3d row3 = row3_in(F0, frame);
-  bool second =
-      choice == ChartChoice::kF32 || (choice == ChartChoice::kBest && row3(2) < kChart32Below * row3.head<2>().maxCoeff());
-  if (second && !eliminate_for_f32(y1, y2, F0, f32, &frame, &G)) {
-    if (choice == ChartChoice::kF32) return 0;
-    second = false;
-  }
-  const Chart& chart = second ? *f32.chart : chart_f33();
+// The solutions of the chart's system for G in `frame`, appended to *out.
+void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const Eigen::Matrix<double, 9, 7>& G,
+                    const ImageFrame& frame, const CoordinateScale& scale, RadialSolutions* out) {
   const std::vector<Polynomial> g = g_polynomials(chart, G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
   const std::vector<Polynomial> eqs = reduced_system(chart, g);
-  (second ? *f32.solver : f33_solver).solve(eqs, &xs);
+  solver.solve(eqs, &xs);
   const poly::NewtonPolisher newton(eqs);
   for (Eigen::VectorXd& x : xs) {
     newton.polish(x.data(), 4);
@@ -229,6 +209,38 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
     if (!F.allFinite() || !std::isfinite(l1) || !std::isfinite(l2)) continue;
     out->push_back({canonical_matrix(F), frame.swap ? l2 : l1, frame.swap ? l1 : l2});
   }
+}
+
+// `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h).
+int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const F32Setup& f32, const Points2& x1,
+               const Points2& x2, bool rescale, RadialSolutions* out) {
+  out->clear();
+  const CoordinateScale scale(x1, x2, rescale);
+  const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
+  Eigen::Matrix<double, 9, 7> G;
+  ImageFrame frame;
+  // The block holds F31λ2 but not F32λ2: the first image's quarter turn matters.
+  if (!eliminate_in_best_frame<9, 16>(y1, y2, epipolar_row, TurnedImage::kFirst, &G, &frame)) return 0;
+  const Eigen::Matrix3d F0 = undistorted_f(y1, y2);
+  const Eigen::Vector3d row3 = row3_in(F0, frame);
+  bool second =
+      choice == ChartChoice::kF32 || (choice == ChartChoice::kBest && row3(2) < f32.below * row3.head<2>().maxCoeff());
+  if (second && !eliminate_for_f32(y1, y2, F0, f32, &frame, &G)) {
+    if (choice == ChartChoice::kF32) return 0;
+    second = false;
+  }
+  if (second && f32.both_frames) {
+    // Experiment: solve in both swap frames and keep every solution.
+    for (int sw = 0; sw < 2; ++sw) {
+      ImageFrame q{sw == 1, 0, 0};
+      if (row3_in(F0, q)(0) > row3_in(F0, q)(1)) q.k1 = 1;
+      double rcond = 0.0;
+      if (eliminate_in_frame<9, 16>(y1, y2, f32.chart->row, q, &G, &rcond))
+        solve_in_chart(*f32.chart, *f32.solver, G, q, scale, out);
+    }
+  } else {
+    solve_in_chart(second ? *f32.chart : chart_f33(), second ? *f32.solver : f33_solver, G, frame, scale, out);
+  }
   return static_cast<int>(out->size());
 }
 
@@ -238,8 +250,8 @@ const poly::TemplateSolver& f33_solver() {
 }
 
 const F32Setup& f32_setup() {
-  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32::data(), chart_f32().space);
-  static const F32Setup setup{&solver, false, &chart_f32()};
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32b_cap::data(), chart_f32b().space);
+  static const F32Setup setup{&solver, true, &chart_f32b(), false, kChart32Below};
   return setup;
 }
 
@@ -257,12 +269,12 @@ int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* o
 
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_std::data(), chart_f33().space);
-  return solve_with(solver, ChartChoice::kBest, f32_setup(), x1, x2, true, out);
+  return solve_with(solver, ChartChoice::kF33, f32_setup(), x1, x2, true, out);  // the template alone
 }
 
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_small::data(), chart_f33().space);
-  return solve_with(solver, ChartChoice::kBest, f32_setup(), x1, x2, true, out);
+  return solve_with(solver, ChartChoice::kF33, f32_setup(), x1, x2, true, out);  // the template alone
 }
 
 int f_l1l2_9pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out) {
@@ -275,30 +287,25 @@ int f_l1l2_9pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* ou
 
 // Experiment (issue 13.1): the chart F32 = 1 alone on other templates
 // (`tmpl`), with the frame search (`fr` in the name) or without.
-#define RADIALINIT_F32_VARIANT(fn, tmpl, search, chart)                                       \
+#define RADIALINIT_F32_VARIANT(fn, tmpl, search, chart, ...)                                  \
   int fn(const Points2& x1, const Points2& x2, RadialSolutions* out) {                         \
     static const poly::TemplateSolver solver(templates::tmpl::data(), chart().space);          \
-    static const F32Setup setup{&solver, search, &chart()};                                    \
+    static const F32Setup setup{&solver, search, &chart(), __VA_ARGS__};                       \
     return solve_with(f33_solver(), ChartChoice::kF32, setup, x1, x2, true, out);              \
   }
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_fr_chart32, f_l1l2_9pt_f32, true, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_p4_chart32, f_l1l2_9pt_f32_p4, false, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_p4fr_chart32, f_l1l2_9pt_f32_p4, true, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_l1_chart32, f_l1l2_9pt_f32_l1, false, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_l1fr_chart32, f_l1l2_9pt_f32_l1, true, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_l2_chart32, f_l1l2_9pt_f32_l2, false, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_l2fr_chart32, f_l1l2_9pt_f32_l2, true, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_p4l2_chart32, f_l1l2_9pt_f32_p4l2, false, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_p4l2fr_chart32, f_l1l2_9pt_f32_p4l2, true, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_b_chart32, f_l1l2_9pt_f32b, false, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_a_chart32, f_l1l2_9pt_f32, false, chart_f32)
 RADIALINIT_F32_VARIANT(f_l1l2_9pt_bfr_chart32, f_l1l2_9pt_f32b, true, chart_f32b)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_bl2_chart32, f_l1l2_9pt_f32b_l2, false, chart_f32b)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_bl2fr_chart32, f_l1l2_9pt_f32b_l2, true, chart_f32b)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_bp4_chart32, f_l1l2_9pt_f32b_p4, false, chart_f32b)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_bp4fr_chart32, f_l1l2_9pt_f32b_p4, true, chart_f32b)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_bp4l2_chart32, f_l1l2_9pt_f32b_p4l2, false, chart_f32b)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_bp4l2fr_chart32, f_l1l2_9pt_f32b_p4l2, true, chart_f32b)
+RADIALINIT_F32_VARIANT(f_l1l2_9pt_bboth_chart32, f_l1l2_9pt_f32b, true, chart_f32b, true)
 #undef RADIALINIT_F32_VARIANT
+
+#define RADIALINIT_MIX_VARIANT(fn, below)                                                          \
+  int fn(const Points2& x1, const Points2& x2, RadialSolutions* out) {                              \
+    static const F32Setup setup{f32_setup().solver, true, &chart_f32b(), false, below};            \
+    return solve_with(f33_solver(), ChartChoice::kBest, setup, x1, x2, true, out);                  \
+  }
+RADIALINIT_MIX_VARIANT(f_l1l2_9pt_mix01_chart32, 0.1)
+RADIALINIT_MIX_VARIANT(f_l1l2_9pt_mix03_chart32, 0.3)
+#undef RADIALINIT_MIX_VARIANT
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS
 

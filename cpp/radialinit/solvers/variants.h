@@ -16,27 +16,17 @@ namespace radialinit {
 int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out);
-// f_l1l2_9pt_chart33, _chart32: always the chart F33 = 1, always F32 = 1; _<tag>_chart32:
-// F32 = 1 on another template or frame choice (experiment, f_l1l2_9pt.cpp).
+// f_l1l2_9pt_chart33, _chart32: always the chart F33 = 1, always F32 = 1; _a_chart32,
+// _bfr_chart32, _bboth_chart32: always F32 = 1 on chart-wip's template and frame, on the
+// reduced f32b template, on it in both swap frames (up to 48 solutions);
+// _mix01_chart32, _mix03_chart32: the chart bound 0.1 or 0.3 (f_l1l2_9pt.cpp).
 int f_l1l2_9pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_fr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_p4_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_p4fr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_l1_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_l1fr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_l2_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_l2fr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_p4l2_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_p4l2fr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_b_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l1l2_9pt_mix01_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l1l2_9pt_mix03_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l1l2_9pt_a_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l1l2_9pt_bboth_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_bfr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_bl2_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_bl2fr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_bp4_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_bp4fr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_bp4l2_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_bp4l2fr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
 // e_l_6pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed
 // basis; _tuned, _seed: the seed's templates (4.2.2).

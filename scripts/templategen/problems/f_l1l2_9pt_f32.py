@@ -42,18 +42,9 @@ def equations(rng: np.random.Generator, p: int) -> list[Poly]:
     return chart_system(random_g(rng, p, G_MONOMIALS), x, [x[F31], Poly.const(1, NVARS, p), x[F33]])
 
 
-def chart_variant(name: str, degree: int, action: int, basis_degree: int, doc: str) -> Variant:
-    multipliers = [monomials_upto(NVARS, degree - d) for d in (3, 4, 4, 7)]
-    return Variant(name, multipliers, action, 24, "selection", monomials_upto(NVARS, basis_degree),
-                   reduce=True, sparse_order=True, doc=doc)
-
-
 def variants() -> list[Variant]:
-    return [
-        chart_variant(NAME, 12, F31, 3, "chart F32 = 1: degree-12 expansion reduced by greedy row removal, "
-                                        "basis selected from P"),
-        chart_variant("f_l1l2_9pt_f32_p4", 13, F31, 4, "chart F32 = 1, P of degree <= 4"),
-        chart_variant("f_l1l2_9pt_f32_l1", 13, L1, 3, "chart F32 = 1, action lambda1"),
-        chart_variant("f_l1l2_9pt_f32_l2", 12, L2, 3, "chart F32 = 1, action lambda2"),
-        chart_variant("f_l1l2_9pt_f32_p4l2", 13, L2, 4, "chart F32 = 1, P of degree <= 4, action lambda2"),
-    ]
+    multipliers = [monomials_upto(NVARS, 12 - d) for d in (3, 4, 4, 7)]
+    return [Variant(NAME, multipliers, F31, 24, "selection", monomials_upto(NVARS, 3),
+                    reduce=True, sparse_order=True,
+                    doc="chart F32 = 1: degree-12 expansion reduced by greedy row removal, "
+                        "basis selected from P (chart-wip's; benchmark-only: f_l1l2_9pt_a_chart32)")]

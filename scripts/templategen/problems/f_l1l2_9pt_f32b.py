@@ -38,16 +38,21 @@ def equations(rng: np.random.Generator, p: int) -> list[Poly]:
             det3([[-g[0], -g[1], f13], [-g[2], -g[3], f23], [x[F31], Poly.const(1, NVARS, p), x[F33]]])]
 
 
-def chart_variant(name: str, degree: int, action: int, basis_degree: int, reduce: bool, doc: str) -> Variant:
-    multipliers = [monomials_upto(NVARS, degree - d) for d in (3, 3, 3, 5)]
+def chart_variant(name: str, degree: int, action: int, basis_degree: int, reduce: bool, doc: str,
+                  caps=None) -> Variant:
+    multipliers = [monomials_upto(NVARS, degree - d, caps) for d in (3, 3, 3, 5)]
     return Variant(name, multipliers, action, 24, "selection", monomials_upto(NVARS, basis_degree),
                    reduce=reduce, sparse_order=True, doc=doc)
 
 
 def variants() -> list[Variant]:
+    """The default first: unreduced, it keeps the rows basis selection needs to
+    be stable; the reduced one is faster and fails 1-1.5 % (chart alone)."""
     return [
-        chart_variant(NAME, 10, F31, 3, True, "chart F32 = 1, block with F33 l1 l2, degree 10, reduced"),
-        chart_variant("f_l1l2_9pt_f32b_l2", 10, L2, 3, True, "as f_l1l2_9pt_f32b, action lambda2"),
-        chart_variant("f_l1l2_9pt_f32b_p4", 11, F31, 4, True, "as f_l1l2_9pt_f32b, P of degree <= 4, degree 11"),
-        chart_variant("f_l1l2_9pt_f32b_p4l2", 11, L2, 4, True, "as f_l1l2_9pt_f32b_p4, action lambda2"),
+        chart_variant("f_l1l2_9pt_f32b_cap", 10, F31, 3, False,
+                      "chart F32 = 1 with F33 l1 l2 in the block: degree-10 expansion, multiplier exponents "
+                      "<= (3, 2, 4, 2) (the smallest of this shape that satisfies the rank condition), "
+                      "unreduced, basis selected from P", (3, 2, 4, 2)),
+        chart_variant(NAME, 10, F31, 3, True, "chart F32 = 1 with F33 l1 l2 in the block: degree-10 expansion "
+                                              "reduced by greedy row removal, basis selected from P"),
     ]
