@@ -59,12 +59,15 @@ const Chart& chart_f33() {
   return c;
 }
 
+#if RADIALINIT_BENCHMARK_VARIANTS
+// chart-wip's F32 = 1 (f_l1l2_9pt_f32.py): F31λ2 in the block, degrees 3, 4, 4, 7.
 const Chart& chart_f32() {
   static const Chart c{MonomialSpace(4, 7),
                        {{0, 0, 0, 1}, {0, 1, 1, 1}, {1, 0, 0, 0}, {0, 0, 0, 0}, {0, 1, 1, 0}, {0, 1, 0, 1}, {0, 1, 0, 0}},
                        {0, -1, 1}, {1, 0, 0, 1}, epipolar_row};
   return c;
 }
+#endif
 
 // F32 = 1 with F33λ1λ2 in the eliminated block (f_l1l2_9pt_f32b.py): trailing
 // [F31λ2, λ2, F31, 1, F33λ1, F33λ2, F33].
