@@ -20,10 +20,7 @@ int main() {
       {"e_l_6pt_tuned", {-12.0, 0.1}},     {"e_l_6pt_seed", {-12.0, 0.1}},
       {"f_l_8pt_unpolished", {-9.0, 0.12}}, {"f_l_8pt_std", {-12.0, 0.04}},
       {"f_l_8pt_chart33", {-12.0, 0.04}},   {"f_l_8pt_chart32", {-12.0, 0.04}},
-      {"f_l1l2_9pt_chart33", {-10.0, 0.05}}, {"f_l1l2_9pt_chart32", {-10.0, 0.05}},
-      {"f_l1l2_9pt_a_chart32", {-10.0, 0.05}}, {"f_l1l2_9pt_bfr_chart32", {-10.0, 0.05}},
-      {"f_l1l2_9pt_bboth_chart32", {-10.0, 0.05}}, {"f_l1l2_9pt_mix01_chart32", {-10.0, 0.05}},
-      {"f_l1l2_9pt_mix03_chart32", {-10.0, 0.05}},
+      {"f_l1l2_9pt_chart33", {-10.0, 0.05}}, {"f_l1l2_9pt_small_chart32", {-10.0, 0.05}},
   };
   CHECK(radialinit::benchmark_variants_built(), "benchmark_variants_built() is false");
   int seen = 0;

@@ -39,7 +39,9 @@ class Variant:
     """One template to emit. ``multipliers[i]`` lists the monomials equation i is
     multiplied by; ``basis='selection'`` picks the basis from ``permissible`` at run
     time, ``basis='standard'`` fixes it to the grevlex standard monomials.
-    ``reduce`` greedily drops rows the rank condition does not need;
+    ``reduce`` greedily drops rows the rank condition does not need (True), or
+    only the rows that are linear combinations of the others ("dependent"),
+    but for the lowest-degree ``redundant_rows`` of them;
     ``sparse_order`` eliminates the E columns sparsest first (less LU fill-in)."""
 
     name: str
@@ -48,9 +50,10 @@ class Variant:
     dim: int
     basis: str = "selection"
     permissible: list | None = None
-    reduce: bool = False
+    reduce: bool | str = False
     doc: str = ""
     sparse_order: bool = False
+    redundant_rows: int = 0
 
 
 @dataclass
@@ -261,6 +264,18 @@ def reduce_rows(eqs, rows, E, R, P, dim) -> list:
     return drop_lonely_rows(eqs, [r for r, k in zip(rows, keep) if k], E)
 
 
+def drop_dependent_rows(eqs, rows, E, R, P, keep: int = 0) -> list:
+    """The rows independent of the rows before them, lowest degree first, and
+    the first `keep` of the others: those are combinations of the kept rows, so
+    the row space, and with it the rank condition, stays the same (only exact
+    redundancy goes)."""
+    order = sorted(rows, key=lambda r: (sum(r[1]) + eqs[r[0]].degree, r[0], grevlex_key(r[1])))
+    C = coefficient_matrix(eqs, order, list(E) + list(R) + list(P))
+    independent = set(zp.pivot_columns(C.T, eqs[0].p).tolist())
+    dependent = [k for k in range(len(order)) if k not in independent][:keep]
+    return [order[k] for k in sorted(independent.union(dependent))]
+
+
 def fixed_basis(eqs, rows, E, R, P, dim) -> list:
     """A fixed basis inside P: the P monomials left free by the echelon form
     (P in decreasing grevlex order, so the basis is the lowest monomials the
@@ -289,7 +304,9 @@ def build(variant: Variant, eqs: list[Poly]) -> Template:
         E, R, P = _blocks(t.columns, t.num_e, t.num_r)
         if not condition(eqs, rows, E, R, P, variant.dim):
             raise ArithmeticError(f"{variant.name}: the fixed basis fails the rank condition")
-    if variant.reduce:
+    if variant.reduce == "dependent":
+        rows = drop_dependent_rows(eqs, rows, E, R, P, variant.redundant_rows)
+    elif variant.reduce:
         rows = reduce_rows(eqs, rows, E, R, P, variant.dim)
     E = prune_columns(eqs, rows, sparsest_first(eqs, rows, E) if variant.sparse_order else E, R, P)
     t = Template(nvars=t.nvars, action_variable=variant.action_variable, dim=variant.dim,

@@ -2,11 +2,12 @@
 // Convention u2ᵀ F u1 = 0, u_i = (x, y, 1 + λ_i r²). Two affine charts of F:
 // F33 = 1 (the seed's) and, for the instances near F33 = 0 (a pure translation
 // has F = [t]×), F32 = 1; the derivation of the four equations is in
-// scripts/templategen/problems/f_l1l2_9pt.py and f_l1l2_9pt_f32b.py (the same
+// scripts/templategen/problems/f_l1l2_9pt.py and f_l1l2_9pt_f32.py (the same
 // steps, over Z_p); F32 = 1 eliminates F33λ1λ2 in place of F31λ2
-// (f_l1l2_9pt_f32b.py), which keeps its equations at degrees 3, 3, 3, 5. The
+// (f_l1l2_9pt_f32.py), which keeps its equations at degrees 3, 3, 3, 5. The
 // chart is chosen per instance from the distortion-free solution (the
-// least-squares 8-point F), as in f_l_8pt.
+// least-squares 8-point F), as in f_l_8pt; near a plane or a pure rotation,
+// where that estimate is not determined, both charts solve (kNearDegenerate).
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -18,10 +19,9 @@
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/f_l1l2_9pt.h"
-#include "radialinit/templates/f_l1l2_9pt_f32b_cap.h"
-#if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/f_l1l2_9pt_f32.h"
-#include "radialinit/templates/f_l1l2_9pt_f32b.h"
+#if RADIALINIT_BENCHMARK_VARIANTS
+#include "radialinit/templates/f_l1l2_9pt_f32_small.h"
 #include "radialinit/templates/f_l1l2_9pt_small.h"
 #include "radialinit/templates/f_l1l2_9pt_std.h"
 #endif
@@ -39,7 +39,7 @@ using poly::Polynomial;
 // monomial vector (the support of every g_i). `row3`: where the third row of F
 // is in x (-1: the entry fixed to 1).
 // `lead9`: the ninth leading monomial (F31λ2, or F33λ1λ2 for the block of
-// f_l1l2_9pt_f32b); `row`: the epipolar row in the chart's column order.
+// f_l1l2_9pt_f32); `row`: the epipolar row in the chart's column order.
 using EpipolarRow = Eigen::Matrix<double, 1, 16> (*)(const Point2&, const Point2&);
 struct Chart {
   MonomialSpace space;
@@ -59,19 +59,9 @@ const Chart& chart_f33() {
   return c;
 }
 
-#if RADIALINIT_BENCHMARK_VARIANTS
-// chart-wip's F32 = 1 (f_l1l2_9pt_f32.py): F31λ2 in the block, degrees 3, 4, 4, 7.
-const Chart& chart_f32() {
-  static const Chart c{MonomialSpace(4, 7),
-                       {{0, 0, 0, 1}, {0, 1, 1, 1}, {1, 0, 0, 0}, {0, 0, 0, 0}, {0, 1, 1, 0}, {0, 1, 0, 1}, {0, 1, 0, 0}},
-                       {0, -1, 1}, {1, 0, 0, 1}, epipolar_row};
-  return c;
-}
-#endif
-
-// F32 = 1 with F33λ1λ2 in the eliminated block (f_l1l2_9pt_f32b.py): trailing
+// F32 = 1 with F33λ1λ2 in the eliminated block (f_l1l2_9pt_f32.py): trailing
 // [F31λ2, λ2, F31, 1, F33λ1, F33λ2, F33].
-const Chart& chart_f32b() {
+const Chart& chart_f32() {
   static const Chart c{MonomialSpace(4, 5),
                        {{1, 0, 0, 1}, {0, 0, 0, 1}, {1, 0, 0, 0}, {0, 0, 0, 0}, {0, 1, 1, 0}, {0, 1, 0, 1}, {0, 1, 0, 0}},
                        {0, -1, 1}, {0, 1, 1, 1}, epipolar_row_b};
@@ -109,7 +99,7 @@ std::vector<Polynomial> g_polynomials(const Chart& chart, const Eigen::Matrix<do
   return g;
 }
 
-// Eq 14: the degree 2, 3, 3, 5 equations (F32 = 1: 3, 4, 4, 7; f32b: 3, 3, 3, 5).
+// Eq 14: the degree 2, 3, 3, 5 equations (F32 = 1 with F33λ1λ2 in the block: 3, 3, 3, 5).
 std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Polynomial>& g) {
   const MonomialSpace& s = chart.space;
   const Polynomial l1 = Polynomial::variable(s, 2);
@@ -127,8 +117,15 @@ std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Pol
 }
 
 // The distortion-free solution: the least-squares 8-point F of the nine points
-// (λ1 = λ2 = 0).
-Eigen::Matrix3d undistorted_f(const Points2& x1, const Points2& x2) {
+// (λ1 = λ2 = 0), and σ7/σ1 of its 9×9 system, which is small near a plane or
+// a pure rotation (there the system's null space is three-dimensional, and F
+// is not pinned down).
+struct DistortionFree {
+  Eigen::Matrix3d F;
+  double sigma7_ratio;
+};
+
+DistortionFree undistorted_f(const Points2& x1, const Points2& x2) {
   Eigen::Matrix<double, 9, 9> A;
   for (int i = 0; i < 9; ++i) {
     const Point2 &p = x1[i], &q = x2[i];
@@ -136,7 +133,8 @@ Eigen::Matrix3d undistorted_f(const Points2& x1, const Points2& x2) {
   }
   const Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(A, Eigen::ComputeFullV);
   const Eigen::Matrix<double, 9, 1> f = svd.matrixV().col(8);
-  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data());
+  const Eigen::Matrix<double, 9, 1>& s = svd.singularValues();
+  return {Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data()), s(6) / s(0)};
 }
 
 // |F31|, |F32|, |F33| of F in the frame (its row 3; the swap transposes F, a
@@ -146,53 +144,56 @@ Eigen::Vector3d row3_in(const Eigen::Matrix3d& F, const ImageFrame& frame) {
   return frame.k1 & 1 ? Eigen::Vector3d(r(1), r(0), r(2)) : r;
 }
 
-// Which chart solves: the better one for the instance, or (benchmark
-// variants) always the one given.
-enum class ChartChoice { kBest, kF33, kF32 };
-
 // The chart F32 = 1 serves the instances whose distortion-free solution has
-// |F33| below kChart32Below times the larger of |F31| and |F32| (f_l_8pt's
-// bound). That estimate is biased where λ1 ≠ λ2, so a lower bound sends pure
-// translations to F33 = 1: 0.3 fails 3.5-4.5 % of tests/test_translation_charts.py's,
-// though only 0.2 % of the rotation sweep (λ1 = λ2), at 1.28x the time of F33 = 1
-// alone against 1.53x for 1 (issue 13.1).
+// |F33| below the larger of |F31| and |F32| (f_l_8pt's rule). That estimate is
+// biased where λ1 ≠ λ2, so a lower bound sends pure translations to F33 = 1:
+// 0.3 fails 3.5-4.5 % of tests/test_translation_charts.py's instances (issue 13.1).
 constexpr double kChart32Below = 1.0;
 
-// How the chart F32 = 1 is solved: its template and whether its frame is the
-// better conditioned of the two (images swapped or not) whose first image's
-// quarter turn puts the larger of |F31|, |F32| at F32 (`search_frames`), or the
-// F33 = 1 frame, turned if needed.
-struct F32Setup {
-  const poly::TemplateSolver* solver;
-  bool search_frames;
-  const Chart* chart;
-  bool both_frames = false;
-  double below = 1.0;  // kBest: F32 = 1 where |F33| < below · max(|F31|, |F32|)
-};
+// Near a plane or a pure rotation (σ7/σ1 below this) the estimate does not
+// tell the charts apart, and F33 = 1 is the more accurate one where |F33| is
+// not small (planar sweep of scripts/bench_degenerate.py at thickness 0.01:
+// 13 % failures against 23.5 %), F32 = 1 at a pure rotation (4 % against 40 %):
+// both charts solve and their solutions are merged. σ7/σ1 < 2e-3 for 0.05 % of
+// bench_lambda_range.py's generic instances, 73 % of the planar sweep's
+// thickness 0.01 and 92 % of the baseline sweep's 0.005 (exp, README).
+constexpr double kNearDegenerate = 2e-3;
 
-
-// The frame of the chart F32 = 1 and its G: the candidates' turns put the
-// larger of |F31|, |F32| of `F0` at F32; the best conditioned one wins.
-bool eliminate_for_f32(const Points2& y1, const Points2& y2, const Eigen::Matrix3d& F0, const F32Setup& f32,
-                       ImageFrame* frame, Eigen::Matrix<double, 9, 7>* G) {
-  const bool search_frames = f32.search_frames;
-  const int first = search_frames ? 0 : (frame->swap ? 1 : 0), last = search_frames ? 1 : first;
+// The frame of the chart F32 = 1 and its G: the better conditioned of the two
+// swap frames, each with the first image's quarter turn that puts the larger
+// of |F31|, |F32| of `F0` at F32.
+bool eliminate_for_f32(const Points2& y1, const Points2& y2, const Eigen::Matrix3d& F0, ImageFrame* frame,
+                       Eigen::Matrix<double, 9, 7>* G) {
   double best = -1.0;
   Eigen::Matrix<double, 9, 7> Gq;
-  for (int s = first; s <= last; ++s) {
+  for (int s = 0; s <= 1; ++s) {
     ImageFrame q{s == 1, 0, 0};
     const Eigen::Vector3d r = row3_in(F0, q);
     if (r(0) > r(1)) q.k1 = 1;
     double rcond = 0.0;
-    if (eliminate_in_frame<9, 16>(y1, y2, f32.chart->row, q, &Gq, &rcond) && rcond > best)
+    if (eliminate_in_frame<9, 16>(y1, y2, chart_f32().row, q, &Gq, &rcond) && rcond > best)
       best = rcond, *G = Gq, *frame = q;
   }
   return best >= 0.0;
 }
 
-// The solutions of the chart's system for G in `frame`, appended to *out.
+// True if `s` is one of out[0, end) (the same λ1, λ2 and M to 1e-8, relative):
+// the two charts return the same solutions where F32 ≠ 0 ≠ F33.
+bool already_in(const RadialSolution& s, const RadialSolutions& out, size_t end) {
+  for (size_t k = 0; k < end; ++k) {
+    const RadialSolution& o = out[k];
+    if (std::abs(s.lambda1 - o.lambda1) <= 1e-8 * (1.0 + std::abs(o.lambda1)) &&
+        std::abs(s.lambda2 - o.lambda2) <= 1e-8 * (1.0 + std::abs(o.lambda2)) && (s.M - o.M).norm() <= 1e-8)
+      return true;
+  }
+  return false;
+}
+
+// The solutions of the chart's system for G in `frame`, appended to *out
+// (those not among its first `known` already, at most 24 in all).
 void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const Eigen::Matrix<double, 9, 7>& G,
                     const ImageFrame& frame, const CoordinateScale& scale, RadialSolutions* out) {
+  const size_t known = out->size();
   const std::vector<Polynomial> g = g_polynomials(chart, G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
@@ -210,13 +211,17 @@ void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, cons
     F = scale.matrix(frame.undo(F));
     const double l1 = scale.lambda(x(2)), l2 = scale.lambda(x(3));
     if (!F.allFinite() || !std::isfinite(l1) || !std::isfinite(l2)) continue;
-    out->push_back({canonical_matrix(F), frame.swap ? l2 : l1, frame.swap ? l1 : l2});
+    const RadialSolution sol{canonical_matrix(F), frame.swap ? l2 : l1, frame.swap ? l1 : l2};
+    if (out->size() < 24 && !already_in(sol, *out, known)) out->push_back(sol);
   }
 }
 
-// `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h).
-int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const F32Setup& f32, const Points2& x1,
-               const Points2& x2, bool rescale, RadialSolutions* out) {
+enum class ChartChoice { kBest, kF33 };  // kF33: the chart F33 = 1 alone (benchmark variants)
+
+// `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h);
+// `f32_solver`: the template of the chart F32 = 1.
+int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const poly::TemplateSolver& f32_solver,
+               const Points2& x1, const Points2& x2, bool rescale, RadialSolutions* out) {
   out->clear();
   const CoordinateScale scale(x1, x2, rescale);
   const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
@@ -224,25 +229,23 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
   ImageFrame frame;
   // The block holds F31λ2 but not F32λ2: the first image's quarter turn matters.
   if (!eliminate_in_best_frame<9, 16>(y1, y2, epipolar_row, TurnedImage::kFirst, &G, &frame)) return 0;
-  const Eigen::Matrix3d F0 = undistorted_f(y1, y2);
-  const Eigen::Vector3d row3 = row3_in(F0, frame);
-  bool second =
-      choice == ChartChoice::kF32 || (choice == ChartChoice::kBest && row3(2) < f32.below * row3.head<2>().maxCoeff());
-  if (second && !eliminate_for_f32(y1, y2, F0, f32, &frame, &G)) {
-    if (choice == ChartChoice::kF32) return 0;
-    second = false;
+  if (choice == ChartChoice::kF33) {
+    solve_in_chart(chart_f33(), f33_solver, G, frame, scale, out);
+    return static_cast<int>(out->size());
   }
-  if (second && f32.both_frames) {
-    // Experiment: solve in both swap frames and keep every solution.
-    for (int sw = 0; sw < 2; ++sw) {
-      ImageFrame q{sw == 1, 0, 0};
-      if (row3_in(F0, q)(0) > row3_in(F0, q)(1)) q.k1 = 1;
-      double rcond = 0.0;
-      if (eliminate_in_frame<9, 16>(y1, y2, f32.chart->row, q, &G, &rcond))
-        solve_in_chart(*f32.chart, *f32.solver, G, q, scale, out);
+  const DistortionFree d = undistorted_f(y1, y2);
+  const Eigen::Vector3d row3 = row3_in(d.F, frame);
+  const bool both = d.sigma7_ratio < kNearDegenerate;
+  const bool f32_first = !both && row3(2) < kChart32Below * row3.head<2>().maxCoeff();
+  // The chosen chart, then the other one if `both` or if the first gave nothing.
+  for (int k = 0; k < 2 && (k == 0 || both || out->empty()); ++k) {
+    if ((k == 0) != f32_first) {
+      solve_in_chart(chart_f33(), f33_solver, G, frame, scale, out);
+      continue;
     }
-  } else {
-    solve_in_chart(second ? *f32.chart : chart_f33(), second ? *f32.solver : f33_solver, G, frame, scale, out);
+    ImageFrame frame32;
+    Eigen::Matrix<double, 9, 7> G32;
+    if (eliminate_for_f32(y1, y2, d.F, &frame32, &G32)) solve_in_chart(chart_f32(), f32_solver, G32, frame32, scale, out);
   }
   return static_cast<int>(out->size());
 }
@@ -252,63 +255,41 @@ const poly::TemplateSolver& f33_solver() {
   return solver;
 }
 
-const F32Setup& f32_setup() {
-  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32b_cap::data(), chart_f32b().space);
-  static const F32Setup setup{&solver, true, &chart_f32b(), false, kChart32Below};
-  return setup;
+const poly::TemplateSolver& f32_solver() {
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32::data(), chart_f32().space);
+  return solver;
 }
 
 }  // namespace
 
 int f_l1l2_9pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kBest, f32_setup(), x1, x2, true, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, f32_solver(), x1, x2, true, out);
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
 int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kBest, f32_setup(), x1, x2, false, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, f32_solver(), x1, x2, false, out);
 }
 
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_std::data(), chart_f33().space);
-  return solve_with(solver, ChartChoice::kF33, f32_setup(), x1, x2, true, out);  // the template alone
+  return solve_with(solver, ChartChoice::kF33, f32_solver(), x1, x2, true, out);  // the template alone
 }
 
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_small::data(), chart_f33().space);
-  return solve_with(solver, ChartChoice::kF33, f32_setup(), x1, x2, true, out);  // the template alone
+  return solve_with(solver, ChartChoice::kF33, f32_solver(), x1, x2, true, out);  // the template alone
 }
 
 int f_l1l2_9pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kF33, f32_setup(), x1, x2, true, out);
+  return solve_with(f33_solver(), ChartChoice::kF33, f32_solver(), x1, x2, true, out);
 }
 
-int f_l1l2_9pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kF32, f32_setup(), x1, x2, true, out);
+int f_l1l2_9pt_small_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32_small::data(), chart_f32().space);
+  return solve_with(f33_solver(), ChartChoice::kBest, solver, x1, x2, true, out);
 }
-
-// Experiment (issue 13.1): the chart F32 = 1 alone on other templates
-// (`tmpl`), with the frame search (`fr` in the name) or without.
-#define RADIALINIT_F32_VARIANT(fn, tmpl, search, chart, ...)                                  \
-  int fn(const Points2& x1, const Points2& x2, RadialSolutions* out) {                         \
-    static const poly::TemplateSolver solver(templates::tmpl::data(), chart().space);          \
-    static const F32Setup setup{&solver, search, &chart(), __VA_ARGS__};                       \
-    return solve_with(f33_solver(), ChartChoice::kF32, setup, x1, x2, true, out);              \
-  }
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_a_chart32, f_l1l2_9pt_f32, false, chart_f32)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_bfr_chart32, f_l1l2_9pt_f32b, true, chart_f32b)
-RADIALINIT_F32_VARIANT(f_l1l2_9pt_bboth_chart32, f_l1l2_9pt_f32b, true, chart_f32b, true)
-#undef RADIALINIT_F32_VARIANT
-
-#define RADIALINIT_MIX_VARIANT(fn, below)                                                          \
-  int fn(const Points2& x1, const Points2& x2, RadialSolutions* out) {                              \
-    static const F32Setup setup{f32_setup().solver, true, &chart_f32b(), false, below};            \
-    return solve_with(f33_solver(), ChartChoice::kBest, setup, x1, x2, true, out);                  \
-  }
-RADIALINIT_MIX_VARIANT(f_l1l2_9pt_mix01_chart32, 0.1)
-RADIALINIT_MIX_VARIANT(f_l1l2_9pt_mix03_chart32, 0.3)
-#undef RADIALINIT_MIX_VARIANT
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS
 

@@ -11,7 +11,7 @@ const std::vector<SolverInfo>& solver_table() {
   // {name, num_points, least_squares, max_solutions, essential, single_lambda, fn, doc}
   static const std::vector<SolverInfo> table = {
       {"f_l1l2_9pt", 9, false, 24, false, false, f_l1l2_9pt,
-       "F + lambda1 + lambda2, minimal 9-point Groebner-basis solver (seed 4.1): seed template, basis selection, F33 = 1; F32 = 1 (unreduced f32b template) near pure translation"},
+       "F + lambda1 + lambda2, minimal 9-point Groebner-basis solver (seed 4.1): seed template, basis selection, F33 = 1; F32 = 1 (485x461 template) where F33 is small, both near a plane or a pure rotation"},
 #if RADIALINIT_BENCHMARK_VARIANTS
       {"f_l1l2_9pt_unscaled", 9, false, 24, false, false, f_l1l2_9pt_unscaled,
        "f_l1l2_9pt without the per-instance rescaling of the coordinates; for benchmarking"},
@@ -19,18 +19,8 @@ const std::vector<SolverInfo>& solver_table() {
        "f_l1l2_9pt on a reduced template (greedy row removal), basis selection; for benchmarking"},
       {"f_l1l2_9pt_chart33", 9, false, 24, false, false, f_l1l2_9pt_chart33,
        "f_l1l2_9pt always in the chart F33 = 1 (singular for pure translation); for benchmarking"},
-      {"f_l1l2_9pt_chart32", 9, false, 24, false, false, f_l1l2_9pt_chart32,
-       "f_l1l2_9pt always in the chart F32 = 1 (the better-conditioned swap frame, quarter-turned so that |F32| >= |F31|); for benchmarking"},
-      {"f_l1l2_9pt_bfr_chart32", 9, false, 24, false, false, f_l1l2_9pt_bfr_chart32,
-       "f_l1l2_9pt always in the chart F32 = 1 on its reduced template f_l1l2_9pt_f32b; for benchmarking"},
-      {"f_l1l2_9pt_bboth_chart32", 9, false, 48, false, false, f_l1l2_9pt_bboth_chart32,
-       "f_l1l2_9pt_bfr_chart32 solved in both swap frames, every solution kept; for benchmarking"},
-      {"f_l1l2_9pt_a_chart32", 9, false, 24, false, false, f_l1l2_9pt_a_chart32,
-       "f_l1l2_9pt_chart32 on chart-wip's template and frame (before this experiment); for benchmarking"},
-      {"f_l1l2_9pt_mix01_chart32", 9, false, 24, false, false, f_l1l2_9pt_mix01_chart32,
-       "f_l1l2_9pt with F32 = 1 below |F33| < 0.1 max(|F31|, |F32|) (experiment); for benchmarking"},
-      {"f_l1l2_9pt_mix03_chart32", 9, false, 24, false, false, f_l1l2_9pt_mix03_chart32,
-       "f_l1l2_9pt with F32 = 1 below |F33| < 0.3 max(|F31|, |F32|) (experiment); for benchmarking"},
+      {"f_l1l2_9pt_small_chart32", 9, false, 24, false, false, f_l1l2_9pt_small_chart32,
+       "f_l1l2_9pt with the chart F32 = 1 on its reduced template (greedy row removal, 283x307); for benchmarking"},
       {"f_l1l2_9pt_std", 9, false, 24, false, false, f_l1l2_9pt_std,
        "f_l1l2_9pt on a reduced template with a fixed (standard) basis; for benchmarking"},
 #endif

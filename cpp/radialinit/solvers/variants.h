@@ -16,17 +16,10 @@ namespace radialinit {
 int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out);
-// f_l1l2_9pt_chart33, _chart32: always the chart F33 = 1, always F32 = 1; _a_chart32,
-// _bfr_chart32, _bboth_chart32: always F32 = 1 on chart-wip's template and frame, on the
-// reduced f32b template, on it in both swap frames (up to 48 solutions);
-// _mix01_chart32, _mix03_chart32: the chart bound 0.1 or 0.3 (f_l1l2_9pt.cpp).
+// f_l1l2_9pt_chart33: always the chart F33 = 1 (the solver before its second
+// chart); _small_chart32: the chart F32 = 1 on the reduced f_l1l2_9pt_f32_small template.
 int f_l1l2_9pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_mix01_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_mix03_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_a_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_bboth_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
-int f_l1l2_9pt_bfr_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l1l2_9pt_small_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
 // e_l_6pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed
 // basis; _tuned, _seed: the seed's templates (4.2.2).
