@@ -2,10 +2,14 @@
 (issue 13, item 1): a pure translation gives M = [t]×, M33 = 0, and a walking
 camera moves forward with little rotation. Noise-free, seeded instances; the
 true λ and M must come back to tight tolerance on at least 99 % of them.
-The tolerances are about two orders of magnitude above the measured
-99th percentiles for f_l_8pt; f_l1l2_9pt's 99th percentiles (seeds 13, 14) are
-1e-9.4 … 1e-10.5 (λ) and 1e-10.5 … 1e-11.9 (M), 99.5-100 % recovered (its chart
-F33 = 1 alone: 0-1 % of pure translations, 75-82 % of forward motions)."""
+The tolerances are about two orders of magnitude above the measured 99th
+percentiles: f_l_8pt's in the comments below; f_l1l2_9pt over 1000 instances
+(seeds 100-104, 2026-12-15) per motion, log10 of the λ error median / p95 /
+p99 -12.8 / -11.0 / -9.8 (pure translation) and -12.4 / -11.0 / -10.1
+(forward), of the M distance -13.7 / -12.1 / -11.3 and -13.9 / -12.7 / -11.8;
+99.8 % and 99.9 % recovered. Its chart F33 = 1 alone (f_l1l2_9pt_chart33)
+recovers 0.4 % of the pure translations and 77 % of the forward motions.
+"""
 
 from __future__ import annotations
 
@@ -18,8 +22,8 @@ from radialinit.synthetic import rotation_matrix, skew
 from solver_metrics import lambda_error, matrix_distance
 
 COUNT = 200
-LAMBDA_TOL = 1e-8
-MATRIX_TOL = 1e-10
+# per solver: (λ error, M distance) tolerances
+TOLERANCES = {"f_l_8pt": (1e-8, 1e-10), "f_l1l2_9pt": (1e-8, 1e-9)}
 
 
 def translating_pair(n: int, rng, forward: bool, single_lambda: bool):
@@ -61,5 +65,6 @@ def closest(name: str, forward: bool, seed: int) -> np.ndarray:
 @pytest.mark.parametrize("name", ["f_l_8pt", "f_l1l2_9pt"])
 def test_translation_recovers_truth(name, forward):
     err = closest(name, forward, seed=13)
-    ok = (err[:, 0] < LAMBDA_TOL) & (err[:, 1] < MATRIX_TOL)
+    lambda_tol, matrix_tol = TOLERANCES[name]
+    ok = (err[:, 0] < lambda_tol) & (err[:, 1] < matrix_tol)
     assert np.mean(ok) >= 0.99, f"{name}: {np.mean(~ok):.1%} of {COUNT} instances not recovered"
