@@ -52,15 +52,16 @@ def variants() -> list[Variant]:
     rank condition) without 46 of its 94 linearly dependent rows, 485 x 461.
     The dependent rows that stay give basis selection an overdetermined P
     block: keeping 0, 24, 48 or all 94 of them fails 0.33, 0.11, 0.03 and
-    0.03 % of 10 000 generic instances (λ in [-2, 0.5], README). The greedy
-    row removal of the full expansion (283 x 307) fails 1 %."""
+    0.03 % of 10 000 generic instances (λ in [-2, 0.5], README). Greedy row
+    removal of the same expansion (280 x 304) fails 0.30 %, of the full
+    degree-10 expansion (283 x 307) 0.99 %."""
     caps = (3, 2, 4, 2)
     return [
         chart_variant(NAME, 10, F31, 3, "dependent",
                       "chart F32 = 1 with F33 l1 l2 in the block: degree-10 expansion, multiplier exponents "
                       "<= (3, 2, 4, 2), 48 of its 94 dependent rows kept (the lowest-degree ones), basis "
                       "selected from P", caps, 48),
-        chart_variant(NAME + "_small", 10, F31, 3, True,
-                      "chart F32 = 1 with F33 l1 l2 in the block: degree-10 expansion reduced by greedy row "
-                      "removal, basis selected from P (benchmark-only: f_l1l2_9pt_small_chart32)"),
+        chart_variant(NAME + "_small", 10, F31, 3, True, caps=caps,
+                      doc="chart F32 = 1 with F33 l1 l2 in the block: the same expansion reduced by greedy row "
+                          "removal, basis selected from P (benchmark-only: f_l1l2_9pt_small_chart32)"),
     ]
