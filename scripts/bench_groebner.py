@@ -75,7 +75,8 @@ def _instances(num_points: int, calibrated: bool = False):
 
 
 CONFIGS = [
-    Config("f_l1l2_9pt", ["f_l1l2_9pt", "f_l1l2_9pt_small", "f_l1l2_9pt_std"], 24, _instances(9)),
+    Config("f_l1l2_9pt", ["f_l1l2_9pt", "f_l1l2_9pt_small", "f_l1l2_9pt_std", "f_l1l2_9pt_chart33",
+                          "f_l1l2_9pt_small_chart32"], 24, _instances(9)),
     Config("e_l_6pt", ["e_l_6pt", "e_l_6pt_unpolished", "e_l_6pt_std", "e_l_6pt_tuned", "e_l_6pt_seed"],
            52, _instances(6, calibrated=True), wide_lambda=((-0.8, 0.1), None),
            noise_lambdas=((-0.3, -0.3),), essential=True),
@@ -84,11 +85,21 @@ CONFIGS = [
 ]
 
 
+# The templates of the solvers with two charts (F33 = 1, then F32 = 1), or of a
+# variant whose header is not named after it.
+CHART_TEMPLATES = {"f_l1l2_9pt": ["f_l1l2_9pt", "f_l1l2_9pt_f32"], "f_l1l2_9pt_chart33": ["f_l1l2_9pt"],
+                   "f_l1l2_9pt_small_chart32": ["f_l1l2_9pt", "f_l1l2_9pt_f32_small"]}
+
+
 def template_size(variant: str) -> str:
-    """The template of a variant (an ``_unpolished`` variant shares its solver's)."""
-    header = TEMPLATES / f"{variant.removesuffix('_unpolished')}.h"
-    m = re.search(r"// (\d+) x (\d+) template", header.read_text()) if header.exists() else None
-    return f"{m.group(1)}×{m.group(2)}" if m else "?"
+    """The template of a variant (an ``_unpolished`` variant shares its solver's);
+    ``a + b`` for the two charts."""
+    sizes = []
+    for name in CHART_TEMPLATES.get(variant, [variant.removesuffix("_unpolished")]):
+        header = TEMPLATES / f"{name}.h"
+        m = re.search(r"// (\d+) x (\d+) template", header.read_text()) if header.exists() else None
+        sizes.append(f"{m.group(1)}×{m.group(2)}" if m else "?")
+    return " + ".join(sizes)
 
 
 def time_per_call(fn, repeats: int) -> float:

@@ -151,12 +151,12 @@ Eigen::Vector3d row3_in(const Eigen::Matrix3d& F, const ImageFrame& frame) {
 constexpr double kChart32Below = 1.0;
 
 // Near a plane or a pure rotation (σ7/σ1 below this) the estimate does not
-// tell the charts apart, and F33 = 1 is the more accurate one where |F33| is
-// not small (planar sweep of scripts/bench_degenerate.py at thickness 0.01:
-// 13 % failures against 23.5 %), F32 = 1 at a pure rotation (4 % against 40 %):
-// both charts solve and their solutions are merged. σ7/σ1 < 2e-3 for 0.05 % of
-// bench_lambda_range.py's generic instances, 73 % of the planar sweep's
-// thickness 0.01 and 92 % of the baseline sweep's 0.005 (exp, README).
+// tell the charts apart: scripts/bench_degenerate.py's planar sweep at
+// thickness 0.01 fails 13 % with F33 = 1 alone and 23.5 % with the rule above,
+// its pure rotations 40 % and 4 %. There both charts solve and their solutions
+// are merged: 7.5 % and 1 %. σ7/σ1 < 2e-3 holds for 1 of 10 000 generic
+// instances (bench_lambda_range.py's, λ in [-2, 0.5]), 75 % of that planar
+// level and 92 % of the baseline sweep's 0.005 (README, rotation sweep).
 constexpr double kNearDegenerate = 2e-3;
 
 // The frame of the chart F32 = 1 and its G: the better conditioned of the two
