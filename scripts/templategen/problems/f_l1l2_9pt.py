@@ -47,20 +47,15 @@ def epipolar_rows(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
                      r2 * b, r1 * r2, a, b, r1, r2, one], axis=1)
 
 
-def chart_system(g: list[Poly], x: list[Poly], row3: list[Poly]) -> list[Poly]:
-    """Eq 14 from the nine g_i (index 0..8), F's third row being `row3` (the
-    chart: which entry is 1, which are variables)."""
+def reduced_system(g: list[Poly], x: list[Poly]) -> list[Poly]:
+    """Eq 14 from the nine g_i (index 0..8) and the variable polys x."""
     f13, f23 = -g[5], -g[7]
     return [
         x[F31] * x[L2] + g[8],
         x[L1] * f13 + g[4],
         x[L1] * f23 + g[6],
-        det3([[-g[0], -g[1], f13], [-g[2], -g[3], f23], row3]),
+        det3([[-g[0], -g[1], f13], [-g[2], -g[3], f23], [x[F31], x[F32], Poly.const(1, NVARS, g[0].p)]]),
     ]
-
-
-def reduced_system(g: list[Poly], x: list[Poly]) -> list[Poly]:
-    return chart_system(g, x, [x[F31], x[F32], Poly.const(1, NVARS, g[0].p)])
 
 
 def random_g(rng: np.random.Generator, p: int, g_monomials: list[tuple], columns=None) -> list[Poly]:
