@@ -9,11 +9,17 @@ builds them (RADIALINIT_BENCHMARK_VARIANTS=ON) and checks them in C++
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from radialinit import solvers, synthetic
 from solver_metrics import closest_errors, quantiles
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+from bench_degenerate import scene  # noqa: E402
 
 def errors(name, x1s, x2s, gts):
     return closest_errors(*solvers.batch(name, x1s, x2s), gts)
@@ -48,6 +54,22 @@ def test_noise(noise_px, bound):
     err = errors("f_l1l2_9pt", *synthetic.minimal_instances(9, 300, lambda1=-0.2, lambda2=-0.3, noise_px=noise_px,
                                                        seed=3))
     assert np.median(err.abs_lambda) < bound
+
+
+# Near a plane the distortion-free estimate does not choose the chart, so both
+# charts solve; at a pure rotation F33 = 1 alone fails. Failure rates measured
+# over 10 seeds of 200 scenes (bench_degenerate.scene, seeds 100-109,
+# 2026-12-15): thickness 0.001: 28.5-39.5 %, mean 35.4 % (the chart rule
+# alone: 44-56.5 %, F33 = 1 alone: 34-45.5 %); baseline 0: 0.5-3 % (F33 = 1
+# alone: 37-43.5 %).
+@pytest.mark.parametrize("kwargs, bound", [({"thickness": 0.001}, 0.45), ({"baseline": 0.0}, 0.06)],
+                         ids=["near_plane", "pure_rotation"])
+def test_near_degenerate_scenes(kwargs, bound):
+    rng = np.random.default_rng(7)
+    data = [scene(9, rng, **kwargs) for _ in range(200)]
+    x1s, x2s = np.array([d[0] for d in data]), np.array([d[1] for d in data])
+    err = closest_errors(*solvers.batch("f_l1l2_9pt", x1s, x2s), [d[2] for d in data], essential=False)
+    assert np.mean(err.log10_lambda > -6) <= bound
 
 
 def test_contract_and_batch_agree(wide_range):

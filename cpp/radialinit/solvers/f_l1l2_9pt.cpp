@@ -152,9 +152,9 @@ constexpr double kChart32Below = 1.0;
 
 // Near a plane or a pure rotation (σ7/σ1 below this) the estimate does not
 // tell the charts apart: scripts/bench_degenerate.py's planar sweep at
-// thickness 0.01 fails 13 % with F33 = 1 alone and 23.5 % with the rule above,
-// its pure rotations 40 % and 4 %. There both charts solve and their solutions
-// are merged: 7.5 % and 1 %. σ7/σ1 < 2e-3 holds for 1 of 10 000 generic
+// thickness 0.001 fails 41.5 % with F33 = 1 alone and 54 % with the rule above,
+// its pure rotations 40 % and 2 %. There both charts solve and their solutions
+// are merged: 36 % and 1 %. σ7/σ1 < 2e-3 holds for 1 of 10 000 generic
 // instances (bench_lambda_range.py's, λ in [-2, 0.5]), 75 % of that planar
 // level and 92 % of the baseline sweep's 0.005 (README, rotation sweep).
 constexpr double kNearDegenerate = 2e-3;
