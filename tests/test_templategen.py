@@ -94,3 +94,11 @@ def test_f_l1l2_9pt_template_sizes():
         assert t.shape[0] < seed.shape[0] and t.shape[1] < seed.shape[1]
         assert t.shape[0] >= t.num_e + t.num_r + t.num_p - t.dim
     assert out["f_l1l2_9pt_std"][0].num_p == 24
+
+
+def test_e_l_6pt_e32_template_sizes():
+    """The chart E32 = 1: the unreduced capped expansion and its greedy reduction."""
+    out = generated("e_l_6pt_e32")
+    assert out["e_l_6pt_e32"][0].shape == (843, 741)
+    assert out["e_l_6pt_e32_small"][0].shape == (294, 346)
+    assert all(t.action_variable == 2 for t, _ in out.values())  # E33

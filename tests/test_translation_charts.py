@@ -56,7 +56,7 @@ def closest(name: str, forward: bool, seed: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("forward", [False, True], ids=["pure_translation", "forward"])
-@pytest.mark.parametrize("name", ["f_l_8pt"])
+@pytest.mark.parametrize("name", ["f_l_8pt", "e_l_6pt"])
 def test_translation_recovers_truth(name, forward):
     err = closest(name, forward, seed=13)
     ok = (err[:, 0] < LAMBDA_TOL) & (err[:, 1] < MATRIX_TOL)

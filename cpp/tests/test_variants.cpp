@@ -20,6 +20,8 @@ int main() {
       {"e_l_6pt_tuned", {-12.0, 0.1}},     {"e_l_6pt_seed", {-12.0, 0.1}},
       {"f_l_8pt_unpolished", {-9.0, 0.12}}, {"f_l_8pt_std", {-12.0, 0.04}},
       {"f_l_8pt_chart33", {-12.0, 0.04}},   {"f_l_8pt_chart32", {-12.0, 0.04}},
+      {"e_l_6pt_chart33", {-12.0, 0.1}},    {"e_l_6pt_chart32", {-12.0, 0.1}},
+      {"e_l_6pt_small_chart32", {-12.0, 0.1}}, {"e_l_6pt_both_chart32", {-12.0, 0.1}},
   };
   CHECK(radialinit::benchmark_variants_built(), "benchmark_variants_built() is false");
   int seen = 0;

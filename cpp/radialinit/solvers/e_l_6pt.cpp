@@ -1,7 +1,12 @@
 // E + λ from 6 correspondences on calibrated coordinates (seed §4.2), 52 solutions.
 // Convention u2ᵀ E u1 = 0, u_i = (x, y, 1 + λ r²), E33 = 1; the derivation of
 // the eleven equations in x = (E23, E31, E32, λ) is in
-// scripts/templategen/problems/e_l_6pt.py (the same steps, over Z_p).
+// scripts/templategen/problems/e_l_6pt.py (the same steps, over Z_p). A pure
+// translation has E = [t]×, E33 = 0, where this chart has no point; such
+// samples take the chart E32 = 1 (or, the first image reflected, E31 = 1) of
+// e_l_6pt_e32.py, on the same Gauss–Jordan elimination.
+#include <cmath>
+
 #include <Eigen/Dense>
 
 #include "radialinit/poly/elimination_template.h"
@@ -10,6 +15,8 @@
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/e_l_6pt.h"
+#include "radialinit/templates/e_l_6pt_e32.h"
+#include "radialinit/templates/e_l_6pt_e32_small.h"
 #if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/e_l_6pt_seed.h"
 #include "radialinit/templates/e_l_6pt_std.h"
@@ -76,12 +83,140 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
 // Polishing iterations (Gauss-Newton on the original constraints) per solution.
 constexpr int kPolishIterations = 3;
 
-int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Points2& x2,
-               bool polish, RadialSolutions* out) {
+// ---- The chart E32 = 1 (e_l_6pt_e32.py): x = (E23, E31, E33, λ). ----
+
+const MonomialSpace& space_e32() {
+  static const MonomialSpace s(4, 9);
+  return s;
+}
+
+// The 9 trailing monomials [E23λ, E23, E31λ, E32λ, E33λ², E31, E32, E33λ, E33]
+// with E32 = 1, in x = (E23, E31, E33, λ).
+constexpr int kGMonomialsE32[9][4] = {{1, 0, 0, 1}, {1, 0, 0, 0}, {0, 1, 0, 1}, {0, 0, 0, 1}, {0, 0, 1, 2},
+                                      {0, 1, 0, 0}, {0, 0, 0, 0}, {0, 0, 1, 1}, {0, 0, 1, 0}};
+
+std::vector<Polynomial> g_polynomials_e32(const Eigen::Matrix<double, 6, 9>& G) {
+  std::vector<Polynomial> g(6, Polynomial(space_e32()));
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 9; ++k) g[i][space_e32().index(kGMonomialsE32[k])] = G(i, k);
+  return g;
+}
+
+// Eqs 20-22 with E = [[-g1, -g2, -g6], [-g3, -g4, E23], [E31, 1, E33]].
+std::vector<Polynomial> reduced_system_e32(const std::vector<Polynomial>& g) {
+  const MonomialSpace& s = space_e32();
+  const std::vector<Polynomial> E = {-g[0], -g[1], -g[5], -g[2], -g[3], Polynomial::variable(s, 0),
+                                     Polynomial::variable(s, 1), Polynomial::constant(s, 1.0),
+                                     Polynomial::variable(s, 2)};
+  std::vector<Polynomial> out = {Polynomial::variable(s, 3) * E[2] + g[4], poly::det3(E.data())};
+  std::vector<Polynomial> EEt;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      EEt.push_back(E[3 * i] * E[3 * j] + E[3 * i + 1] * E[3 * j + 1] + E[3 * i + 2] * E[3 * j + 2]);
+  const Polynomial trace = EEt[0] + EEt[4] + EEt[8];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      out.push_back(2.0 * (E[j] * EEt[3 * i] + E[3 + j] * EEt[3 * i + 1] + E[6 + j] * EEt[3 * i + 2]) -
+                    E[3 * i + j] * trace);
+  return out;
+}
+
+// G of the frame with the first image's x and y exchanged (a reflection, which
+// keeps the division model): E11 ↔ E12, E21 ↔ E22, E31 ↔ E32, so that the
+// chart E32 = 1 serves E31 = 1 too. Rows 0-3 of G are the block's E11..E22;
+// columns 2, 3 (E31λ, E32λ) and 5, 6 (E31, E32) of the trailing nine.
+Eigen::Matrix<double, 6, 9> reflect_first(const Eigen::Matrix<double, 6, 9>& G) {
+  Eigen::Matrix<double, 6, 9> R = G;
+  R.row(0).swap(R.row(1));
+  R.row(2).swap(R.row(3));
+  R.col(2).swap(R.col(3));
+  R.col(5).swap(R.col(6));
+  return R;
+}
+
+// How close the sample is to a pure translation, and its direction. For
+// E = [t]×, u2ᵀ E u1 = t · (u1 × u2) = 0 with u1 × u2 = a + λ b (a = p1 × p2,
+// b = r1² e3 × p2 + r2² p1 × e3, p = (x, y, 1); b3 = 0): the 6×5 system
+// [a, b1, b2] (t, λ t1, λ t2) = 0. Returns σ5 / σ1 (0 for a noise-free pure
+// translation) and t in *t.
+double translation_fit(const Points2& x1, const Points2& x2, Eigen::Vector3d* t) {
+  Eigen::Matrix<double, 6, 5> W;
+  const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector3d p1(x1[i](0), x1[i](1), 1.0), p2(x2[i](0), x2[i](1), 1.0);
+    const Eigen::Vector3d b = x1[i].squaredNorm() * e3.cross(p2) + x2[i].squaredNorm() * p1.cross(e3);
+    W.row(i) << p1.cross(p2).transpose(), b(0), b(1);
+  }
+  // Columns scaled to norm 1, so that the ratio does not depend on the units of t and λ.
+  Eigen::Matrix<double, 1, 5> norms = W.colwise().norm();
+  for (int k = 0; k < 5; ++k)
+    if (norms(k) > 0.0) W.col(k) /= norms(k);
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 5>> svd(W, Eigen::ComputeFullV);
+  *t = svd.matrixV().col(4).head<3>().cwiseQuotient(norms.head<3>().transpose().cwiseMax(1e-300));
+  const Eigen::Matrix<double, 5, 1> s = svd.singularValues();
+  return s(0) > 0.0 ? s(4) / s(0) : 1.0;
+}
+
+// Samples whose translation fit is below kOnlyE32 take only the chart E32 = 1
+// (or E31 = 1) on its stable template; those below kAlsoE32 take E33 = 1 and
+// E32 = 1 on its small template, whose failures (about 1 %) E33 = 1 covers.
+constexpr double kOnlyE32 = 1e-2;
+constexpr double kAlsoE32 = 5e-2;
+
+// Which charts solve: the ones the translation fit picks, or (benchmark
+// variants) always the ones given (kBoth: E33 = 1 and the small E32 = 1).
+enum class ChartChoice { kBest, kE33, kE32, kBoth };
+
+const poly::TemplateSolver& e32_solver() {
+  static const poly::TemplateSolver solver(templates::e_l_6pt_e32::data(), space_e32());
+  return solver;
+}
+
+const poly::TemplateSolver& e32_small_solver() {
+  static const poly::TemplateSolver solver(templates::e_l_6pt_e32_small::data(), space_e32());
+  return solver;
+}
+
+// The chart E32 = 1 (E31 = 1 when `reflect`) on the elimination G in `frame`.
+void solve_e32(const poly::TemplateSolver& solver, const Eigen::Matrix<double, 6, 9>& G_frame, bool reflect,
+               const ImageFrame& frame,
+               const Points2& x1, const Points2& x2, bool polish, RadialSolutions* out) {
+  const std::vector<Polynomial> g = g_polynomials_e32(reflect ? reflect_first(G_frame) : G_frame);
+  static thread_local std::vector<Eigen::VectorXd> xs;
+  xs.clear();
+  solver.solve(reduced_system_e32(g), &xs);
+  for (const Eigen::VectorXd& x : xs) {
+    Eigen::Matrix3d E;
+    E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
+        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), x(0), x(1), 1.0, x(2);
+    if (reflect) E.col(0).swap(E.col(1));
+    E = frame.undo(E);
+    if (!E.allFinite()) continue;
+    double lambda = x(3);
+    if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);
+    out->push_back({canonical_matrix(E), lambda, lambda});
+  }
+}
+
+// The charts of the sample by its translation fit (kOnlyE32, kAlsoE32): E32 = 1
+// or, when |t2| > |t1| (E3· ≈ (−t2, t1, 0)), E31 = 1; a turn of the second
+// image and the swap keep |E31|, |E32| of [t]×. `solver32`: the template of
+// E32 = 1 alone.
+int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Points2& x1, const Points2& x2,
+               bool polish, RadialSolutions* out, const poly::TemplateSolver& solver32 = e32_solver()) {
   out->clear();
   Eigen::Matrix<double, 6, 9> G;
   ImageFrame frame;
   if (!eliminate_one_lambda<6>(x1, x2, &G, &frame)) return 0;
+  Eigen::Vector3d t;
+  const double fit = choice == ChartChoice::kE33 ? 1.0 : translation_fit(x1, x2, &t);
+  const bool reflect = std::abs(t(1)) > std::abs(t(0));
+  if (choice == ChartChoice::kE32 || (choice == ChartChoice::kBest && fit < kOnlyE32)) {
+    solve_e32(solver32, G, reflect, frame, x1, x2, polish, out);
+    return static_cast<int>(out->size());
+  }
+  if (choice == ChartChoice::kBoth || (choice == ChartChoice::kBest && fit < kAlsoE32))
+    solve_e32(e32_small_solver(), G, reflect, frame, x1, x2, polish, out);
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
@@ -104,29 +239,49 @@ int solve_with(const poly::TemplateSolver& solver, const Points2& x1, const Poin
 
 int e_l_6pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  return solve_with(solver, ChartChoice::kBest, x1, x2, true, out);
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
 int e_l_6pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
-  return solve_with(solver, x1, x2, false, out);
+  return solve_with(solver, ChartChoice::kBest, x1, x2, false, out);
 }
 
 int e_l_6pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::e_l_6pt_std::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  return solve_with(solver, ChartChoice::kBest, x1, x2, true, out);
 }
 
 int e_l_6pt_tuned(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::e_l_6pt_tuned::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  return solve_with(solver, ChartChoice::kBest, x1, x2, true, out);
 }
 
 int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::e_l_6pt_seed::data(), space());
-  return solve_with(solver, x1, x2, true, out);
+  return solve_with(solver, ChartChoice::kBest, x1, x2, true, out);
+}
+
+int e_l_6pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
+  return solve_with(solver, ChartChoice::kE33, x1, x2, true, out);
+}
+
+int e_l_6pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
+  return solve_with(solver, ChartChoice::kE32, x1, x2, true, out);
+}
+
+int e_l_6pt_small_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
+  return solve_with(solver, ChartChoice::kE32, x1, x2, true, out, e32_small_solver());
+}
+
+int e_l_6pt_both_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
+  return solve_with(solver, ChartChoice::kBoth, x1, x2, true, out);
 }
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS

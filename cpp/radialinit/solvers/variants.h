@@ -18,11 +18,16 @@ int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
 // e_l_6pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed
-// basis; _tuned, _seed: the seed's templates (4.2.2).
+// basis; _tuned, _seed: the seed's templates (4.2.2); _chart33, _chart32: always the
+// chart E33 = 1 (the solver before issue 13), always E32 = 1 (E31 = 1 when larger).
 int e_l_6pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int e_l_6pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int e_l_6pt_tuned(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int e_l_6pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int e_l_6pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int e_l_6pt_small_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int e_l_6pt_both_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
 // f_l_8pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed basis;
 // _chart33, _chart32: always the chart F33 = 1 (the solver before issue 13), always F32 = 1.

@@ -12,4 +12,4 @@
 scripts/gen_templates.py imports every module listed in PROBLEMS below.
 """
 
-PROBLEMS = ["f_l1l2_9pt", "e_l_6pt", "f_l_8pt", "f_l_8pt_f32"]
+PROBLEMS = ["f_l1l2_9pt", "e_l_6pt", "e_l_6pt_e32", "f_l_8pt", "f_l_8pt_f32"]
