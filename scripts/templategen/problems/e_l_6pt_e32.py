@@ -20,7 +20,7 @@ Expanding every equation to total degree twelve satisfies the rank condition
 action variable and the row removal decide the stability: greedy row removal
 (294 × 346) fails 1–3 % with E31 or E23 as the action variable, about 1 %
 with E33, 6.5–11.5 % with λ (205 × 257); unreduced with capped multiplier
-exponents and E33 as the action variable, 723 × 650, about 0.25 %. E33 = 1:
+exponents and E33 as the action variable, 843 × 741, 0–0.5 %. E33 = 1:
 152 × 204.
 """
 
@@ -38,9 +38,9 @@ VARIABLES = ("E23", "E31", "E33", "lambda")
 NVARS = 4
 E23, E31, E33, LAM = range(NVARS)
 # exponents of the 9 trailing monomials of e_l_6pt's X with E32 = 1
-# per-variable caps on the multipliers' exponents: the smallest unreduced
-# degree-12 expansion found that satisfies the rank condition with E33 as the
-# action variable (each cap one lower fails it)
+# per-variable caps on the multipliers' exponents of the unreduced degree-12
+# expansion (E33 as the action variable): (2, 2, 3, 4), 723 × 650, satisfies
+# the rank condition too but fails 4.5 % of the rotation sweep at 0.3 rad
 CAPS = (2, 3, 3, 6)
 G_MONOMIALS = [(1, 0, 0, 1), (1, 0, 0, 0), (0, 1, 0, 1), (0, 0, 0, 1), (0, 0, 1, 2),
                (0, 1, 0, 0), (0, 0, 0, 0), (0, 0, 1, 1), (0, 0, 1, 0)]
