@@ -151,6 +151,8 @@ double translation_fit(const Points2& x1, const Points2& x2, Eigen::Vector3d* t)
   Eigen::Matrix<double, 1, 5> norms = W.colwise().norm();
   for (int k = 0; k < 5; ++k)
     if (norms(k) > 0.0) W.col(k) /= norms(k);
+  // An SVD of non-finite input need not end; such a sample is not a translation (*t kept).
+  if (!W.allFinite()) return 1.0;
   const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 5>> svd(W, Eigen::ComputeFullV);
   *t = svd.matrixV().col(4).head<3>().cwiseQuotient(norms.head<3>().transpose().cwiseMax(1e-300));
   const Eigen::Matrix<double, 5, 1> s = svd.singularValues();
@@ -208,7 +210,7 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
   Eigen::Matrix<double, 6, 9> G;
   ImageFrame frame;
   if (!eliminate_one_lambda<6>(x1, x2, &G, &frame)) return 0;
-  Eigen::Vector3d t;
+  Eigen::Vector3d t = Eigen::Vector3d::UnitX();  // the fit overwrites it
   const double fit = choice == ChartChoice::kE33 ? 1.0 : translation_fit(x1, x2, &t);
   const bool reflect = std::abs(t(1)) > std::abs(t(0));
   if (choice == ChartChoice::kE32 || (choice == ChartChoice::kBest && fit < kOnlyE32)) {
