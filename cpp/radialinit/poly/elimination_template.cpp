@@ -58,6 +58,7 @@ void index_columns(const EliminationTemplate& t, const std::vector<int>& term_of
   w->count.assign(t.rows, 0);
   w->used.assign(t.rows, 0);
   w->pivot_row.assign(k, -1);
+  w->nz.resize(C.cols());
   const int* col = t.row_columns;
   for (int r = 0; r < t.rows; ++r) {
     const int e = t.row_equation[r];
@@ -143,13 +144,19 @@ bool eliminate_columns(Matrix* C, int k, Elimination* w) {
     w->pivot_row[j] = p;
     const double* const pivot = a + p * cols;
     const double inv = 1.0 / pivot[j];
-    std::vector<int>& nz = w->nz;
-    nz.clear();
-    for (int c = j + 1; c < cols; ++c)
-      if (pivot[c] != 0.0) nz.push_back(c);
-    const int num_nz = static_cast<int>(nz.size());
-    const int* const nz_begin = nz.data();
-    const int num_er = static_cast<int>(std::lower_bound(nz.begin(), nz.end(), k) - nz.begin());
+    // The pivot row's nonzero columns after j, gathered without branches; the
+    // first num_er of them are eliminated columns (E | R).
+    int* const nz_begin = w->nz.data();
+    int num_nz = 0;
+    const auto gather = [&](int from, int to) {
+      for (int c = from; c < to; ++c) {
+        nz_begin[num_nz] = c;
+        num_nz += pivot[c] != 0.0;
+      }
+    };
+    gather(j + 1, k);
+    const int num_er = num_nz;
+    gather(k, cols);
     active_nnz -= count[p];
     --active_rows;
     for (size_t q = 0; q < candidates.size(); ++q) {
@@ -159,16 +166,23 @@ bool eliminate_columns(Matrix* C, int k, Elimination* w) {
       const double f = row[j] * inv;
       row[j] = 0.0;
       int ci = count[i] - 1;
-      // Fill-in of the eliminated columns extends their lists (E | R only).
+      // One pass over the pivot row's nonzeros: the update, the count of
+      // fill-in and, in the eliminated columns (E | R), their lists extended.
       for (int t = 0; t < num_er; ++t) {
         const int c = nz_begin[t];
-        if (row[c] == 0.0) {
+        const double old = row[c];
+        row[c] = old - f * pivot[c];
+        if (old == 0.0) {
           ++ci;
           w->column_rows[c].push_back(i);
         }
       }
-      for (int t = num_er; t < num_nz; ++t) ci += row[nz_begin[t]] == 0.0;
-      for (int t = 0; t < num_nz; ++t) row[nz_begin[t]] -= f * pivot[nz_begin[t]];
+      for (int t = num_er; t < num_nz; ++t) {
+        const int c = nz_begin[t];
+        const double old = row[c];
+        ci += old == 0.0;
+        row[c] = old - f * pivot[c];
+      }
       active_nnz += ci - count[i];
       count[i] = ci;
     }
