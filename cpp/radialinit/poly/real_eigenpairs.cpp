@@ -147,19 +147,21 @@ Eigen::VectorXd RealEigenpairs::eigenvector(double mu) const {
   const int n = static_cast<int>(H_.rows());
   // LU of H - mu I with partial pivoting between neighbouring rows (Hessenberg);
   // a zero pivot (mu exactly an eigenvalue) is replaced by a tiny one.
-  Eigen::MatrixXd A = H_;
+  RowMatrix& A = lu_;
+  A = H_;
   A.diagonal().array() -= mu;
   const double tiny = kEps * (scale_ > 0.0 ? scale_ : 1.0);
-  std::vector<char> swapped(n, 0);
+  std::vector<char>& swapped = swapped_;
+  swapped.assign(n, 0);
   for (int k = 0; k + 1 < n; ++k) {
     if (std::abs(A(k + 1, k)) > std::abs(A(k, k))) {
-      for (int j = k; j < n; ++j) std::swap(A(k, j), A(k + 1, j));
+      A.row(k).tail(n - k).swap(A.row(k + 1).tail(n - k));
       swapped[k] = 1;
     }
     if (A(k, k) == 0.0) A(k, k) = tiny;
     const double m = A(k + 1, k) / A(k, k);
     A(k + 1, k) = m;
-    for (int j = k + 1; j < n; ++j) A(k + 1, j) -= m * A(k, j);
+    A.row(k + 1).tail(n - k - 1) -= m * A.row(k).tail(n - k - 1);
   }
   if (A(n - 1, n - 1) == 0.0) A(n - 1, n - 1) = tiny;
   // Start from a vector with distinct entries (all ones can cancel exactly on
@@ -172,8 +174,7 @@ Eigen::VectorXd RealEigenpairs::eigenvector(double mu) const {
       y(k + 1) -= A(k + 1, k) * y(k);
     }
     for (int i = n - 1; i >= 0; --i) {
-      double r = y(i);
-      for (int j = i + 1; j < n; ++j) r -= A(i, j) * y(j);
+      const double r = y(i) - A.row(i).tail(n - i - 1).dot(y.tail(n - i - 1));
       y(i) = r / A(i, i);
       if (std::abs(y(i)) > 1e150) y *= 1e-150;  // defective or exact eigenvalue: no overflow
     }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <vector>
 
 namespace radialinit::poly {
 
@@ -25,8 +26,14 @@ class RealEigenpairs {
   Eigen::VectorXd eigenvector(double mu) const;
 
  private:
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg_;
-  Eigen::MatrixXd H_;  // the Hessenberg matrix, kept for the inverse iteration
+  // The Hessenberg matrix, kept for the inverse iteration, and that
+  // iteration's scratch: row-major, so that its row operations and
+  // back-substitution run along contiguous memory.
+  RowMatrix H_;
+  mutable RowMatrix lu_;
+  mutable std::vector<char> swapped_;
   Eigen::VectorXcd values_;
   double scale_ = 0.0;  // Frobenius norm of H
 };
