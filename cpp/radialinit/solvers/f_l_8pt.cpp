@@ -76,11 +76,18 @@ std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Pol
   return {lambda * f13 + g[4], lambda * f23 + g[6], poly::det3(F)};
 }
 
-// F of the chart at the solution x.
-Eigen::Matrix3d chart_matrix(const Chart& chart, const std::vector<Polynomial>& g, const double* x) {
+// F of the chart at the solution x: the eliminated entries are g_i(x) = row i
+// of G times the 7 trailing monomials at x (the g_i of g_polynomials).
+Eigen::Matrix3d chart_matrix(const Chart& chart, const Eigen::Matrix<double, 8, 7>& G, const double* x) {
+  Eigen::Matrix<double, 7, 1> m;
+  for (int k = 0; k < 7; ++k) {
+    m(k) = 1.0;
+    for (int v = 0; v < 3; ++v)
+      for (int e = 0; e < chart.g_monomials[k][v]; ++e) m(k) *= x[v];
+  }
+  const Eigen::Matrix<double, 8, 1> g = G * m;
   Eigen::Matrix3d F;
-  F << -g[0].evaluate(x), -g[1].evaluate(x), -g[5].evaluate(x), -g[2].evaluate(x),
-      -g[3].evaluate(x), -g[7].evaluate(x), 0.0, 0.0, 0.0;
+  F << -g(0), -g(1), -g(5), -g(2), -g(3), -g(7), 0.0, 0.0, 0.0;
   for (int j = 0; j < 3; ++j) F(2, j) = chart.row3[j] < 0 ? 1.0 : x[chart.row3[j]];
   return F;
 }
@@ -141,12 +148,13 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
       choice == ChartChoice::kF32 || (choice == ChartChoice::kBest && row3(2) < row3.head<2>().maxCoeff());
   const bool reflect = second && row3(0) > row3(1);
   const Chart& chart = second ? chart_f32() : chart_f33();
-  const std::vector<Polynomial> g = g_polynomials(chart, reflect ? reflect_first(G) : G);
+  const Eigen::Matrix<double, 8, 7> Gc = reflect ? reflect_first(G) : G;
+  const std::vector<Polynomial> g = g_polynomials(chart, Gc);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
   (second ? f32_solver() : f33_solver).solve(reduced_system(chart, g), &xs);
   for (const Eigen::VectorXd& x : xs) {
-    Eigen::Matrix3d F = chart_matrix(chart, g, x.data());
+    Eigen::Matrix3d F = chart_matrix(chart, Gc, x.data());
     if (reflect) F.col(0).swap(F.col(1));
     F = frame.undo(F);
     if (!F.allFinite()) continue;
