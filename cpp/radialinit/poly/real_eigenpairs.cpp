@@ -11,16 +11,6 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-// Inverse iteration stops once its residual is this small relative to ‖H‖_F.
-// A step solves (H - mu I) y = b, so the unit vector y / ‖y‖ has residual
-// ‖b‖ / ‖y‖: the growth of the step measures it for free. With mu accurate to
-// round-off, one step usually gets there (the other eigenvectors are damped by
-// ~eps |lambda| / gap); a second one runs only when it has not (clustered
-// eigenvalues). On the solvers' action matrices this saves 4-7% of a solve;
-// their λ errors and failure rates are unchanged (5000 instances each).
-constexpr double kResidual = 2e-15;
-constexpr int kMaxInverseIterations = 2;
-
 // Eigenvalues of [[a, b], [c, d]].
 void two_by_two(double a, double b, double c, double d, std::complex<double>* w1,
                 std::complex<double>* w2) {
@@ -175,11 +165,10 @@ Eigen::VectorXd RealEigenpairs::eigenvector(double mu) const {
   }
   if (A(n - 1, n - 1) == 0.0) A(n - 1, n - 1) = tiny;
   // Start from a vector with distinct entries (all ones can cancel exactly on
-  // structured matrices).
+  // structured matrices); the second step removes what the first left of the
+  // other eigenvectors.
   Eigen::VectorXd y = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
-  for (int step = 0; step < kMaxInverseIterations; ++step) {
-    const double rhs_norm = y.norm();
-    bool rescaled = false;
+  for (int step = 0; step < 2; ++step) {
     for (int k = 0; k + 1 < n; ++k) {
       if (swapped[k]) std::swap(y(k), y(k + 1));
       y(k + 1) -= A(k + 1, k) * y(k);
@@ -187,15 +176,11 @@ Eigen::VectorXd RealEigenpairs::eigenvector(double mu) const {
     for (int i = n - 1; i >= 0; --i) {
       const double r = y(i) - A.row(i).tail(n - i - 1).dot(y.tail(n - i - 1));
       y(i) = r / A(i, i);
-      if (std::abs(y(i)) > 1e150) {  // defective or exact eigenvalue: no overflow
-        y *= 1e-150;
-        rescaled = true;
-      }
+      if (std::abs(y(i)) > 1e150) y *= 1e-150;  // defective or exact eigenvalue: no overflow
     }
     const double norm = y.norm();
     if (!(norm > 0.0) || !std::isfinite(norm)) break;
     y /= norm;
-    if (rescaled || rhs_norm <= kResidual * scale_ * norm) break;
   }
   return hessenberg_.matrixQ() * y;
 }

@@ -21,8 +21,8 @@ class RealEigenpairs {
   // All n eigenvalues (complex pairs adjacent, in no particular order).
   const Eigen::VectorXcd& eigenvalues() const { return values_; }
 
-  // An eigenvector of the real eigenvalue `mu` (unit 2-norm): inverse
-  // iteration with the Hessenberg matrix, O(n²).
+  // An eigenvector of the real eigenvalue `mu` (unit 2-norm): two steps of
+  // inverse iteration with the Hessenberg matrix, O(n²).
   Eigen::VectorXd eigenvector(double mu) const;
 
  private:
