@@ -5,6 +5,7 @@
 // translation has E = [t]×, E33 = 0, where this chart has no point; such
 // samples take the chart E32 = 1 (or, the first image reflected, E31 = 1) of
 // e_l_6pt_e32.py, on the same Gauss–Jordan elimination.
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -138,8 +139,8 @@ Eigen::Matrix<double, 6, 9> reflect_first(const Eigen::Matrix<double, 6, 9>& G) 
 // E = [t]×, u2ᵀ E u1 = t · (u1 × u2) = 0 with u1 × u2 = a + λ b (a = p1 × p2,
 // b = r1² e3 × p2 + r2² p1 × e3, p = (x, y, 1); b3 = 0): the 6×5 system
 // [a, b1, b2] (t, λ t1, λ t2) = 0. Returns σ5 / σ1 (0 for a noise-free pure
-// translation) and t in *t.
-double translation_fit(const Points2& x1, const Points2& x2, Eigen::Vector3d* t) {
+// translation), t in *t and λ (least squares from λ t1, λ t2) in *lambda.
+double translation_fit(const Points2& x1, const Points2& x2, Eigen::Vector3d* t, double* lambda) {
   Eigen::Matrix<double, 6, 5> W;
   const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
   for (int i = 0; i < 6; ++i) {
@@ -154,20 +155,101 @@ double translation_fit(const Points2& x1, const Points2& x2, Eigen::Vector3d* t)
   // An SVD of non-finite input need not end; such a sample is not a translation (*t kept).
   if (!W.allFinite()) return 1.0;
   const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 5>> svd(W, Eigen::ComputeFullV);
-  *t = svd.matrixV().col(4).head<3>().cwiseQuotient(norms.head<3>().transpose().cwiseMax(1e-300));
+  const Eigen::Matrix<double, 5, 1> v = svd.matrixV().col(4).cwiseQuotient(norms.transpose().cwiseMax(1e-300));
+  *t = v.head<3>();
+  const double lateral = v(0) * v(0) + v(1) * v(1);
+  *lambda = lateral > 0.0 ? (v(3) * v(0) + v(4) * v(1)) / lateral : 0.0;
   const Eigen::Matrix<double, 5, 1> s = svd.singularValues();
   return s(0) > 0.0 ? s(4) / s(0) : 1.0;
 }
 
-// Samples whose translation fit is below kOnlyE32 take only the chart E32 = 1
-// (or E31 = 1) on its stable template; those below kAlsoE32 take E33 = 1 and
-// E32 = 1 on its small template, whose failures (about 1 %) E33 = 1 covers.
-constexpr double kOnlyE32 = 1e-2;
-constexpr double kAlsoE32 = 5e-2;
+// Newton's method on the six constraints r_i = u2ᵀ [t]× R u1 = 0 of a motion
+// (t, R, λ), |t| = 1, from the translation fit's (t, λ) and R = I: with
+// v = R u1, w = u2 × t, ∂r/∂t = v × u2, ∂r/∂ω = v × w (R ← exp([ω]×) R) and
+// ∂r/∂λ = r1² (u2ᵀ E)₃ + r2² (E u1)₃; a seventh row tᵀ dt = 0 keeps |t|. Near a
+// translation it reaches the true motion, whose E picks the chart. Returns
+// whether every |r_i| ends below kMotionResidual, and E = [t]× R in *E.
+constexpr int kMotionIterations = 20;
+constexpr double kMotionResidual = 1e-8;
 
-// Which charts solve: the ones the translation fit picks, or (benchmark
-// variants) always the ones given (kBoth: E33 = 1 and the small E32 = 1).
+bool motion_from_translation(const Points2& x1, const Points2& x2, Eigen::Vector3d t, double lambda,
+                             Eigen::Matrix3d* E) {
+  if (!(t.norm() > 0.0) || !std::isfinite(lambda)) return false;
+  t.normalize();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  double worst = 0.0;
+  for (int iter = 0; iter <= kMotionIterations; ++iter) {
+    for (int j = 0; j < 3; ++j) E->col(j) = t.cross(R.col(j));  // [t]× R
+    Eigen::Matrix<double, 7, 7> J = Eigen::Matrix<double, 7, 7>::Zero();
+    Eigen::Matrix<double, 7, 1> r = Eigen::Matrix<double, 7, 1>::Zero();
+    worst = 0.0;
+    for (int i = 0; i < 6; ++i) {
+      const double s1 = x1[i].squaredNorm(), s2 = x2[i].squaredNorm();
+      const Eigen::Vector3d u1(x1[i](0), x1[i](1), 1.0 + lambda * s1), u2(x2[i](0), x2[i](1), 1.0 + lambda * s2);
+      const Eigen::Vector3d v = R * u1;
+      r(i) = u2.dot(*E * u1);
+      worst = std::max(worst, std::abs(r(i)));
+      J.block<1, 3>(i, 0) = v.cross(u2).transpose();
+      J.block<1, 3>(i, 3) = v.cross(u2.cross(t)).transpose();
+      J(i, 6) = s1 * (u2.transpose() * *E)(2) + s2 * (*E * u1)(2);
+    }
+    if (iter == kMotionIterations) break;
+    J.block<1, 3>(6, 0) = t.transpose();
+    const Eigen::Matrix<double, 7, 1> d = J.fullPivLu().solve(-r);
+    if (!d.allFinite()) return false;
+    t = (t + d.head<3>()).normalized();
+    const double angle = d.segment<3>(3).norm();
+    if (angle > 0.0) R = Eigen::AngleAxisd(angle, d.segment<3>(3) / angle).toRotationMatrix() * R;
+    lambda += d(6);
+  }
+  return worst < kMotionResidual && E->allFinite();
+}
+
+// Which charts solve: the ones pick_charts picks, or (benchmark variants)
+// always the ones given (kBoth: E33 = 1 and the small E32 = 1).
 enum class ChartChoice { kBest, kE33, kE32, kBoth };
+
+// With the Newton motion's E (r = |E33| / max(|E31|, |E32|)): r < kRatioOnlyE32
+// takes only E32 = 1 (or E31 = 1) on its stable template; r < kRatioAlsoE32
+// (Newton may reach another of the 52 solutions than the true one) E33 = 1 and
+// E32 = 1 on its small template, whose failures (about 1 %) E33 = 1 covers.
+// Without a motion, a translation fit below kAlsoE32 takes those two.
+constexpr double kRatioOnlyE32 = 2e-2;
+constexpr double kRatioAlsoE32 = 1.5e-1;
+constexpr double kAlsoE32 = 4e-2;
+
+// The charts of a sample and, for E32 = 1, in which frames: kE32Frame as it is,
+// kE31Frame with the first image reflected (E31 = 1); `fit_frame`, the one of
+// the translation fit alone (the benchmark variants' frame).
+constexpr int kE32Frame = 1, kE31Frame = 2;
+struct Charts {
+  ChartChoice choice;
+  int frames;
+  int fit_frame;
+};
+
+// The frame of E32 = 1 for a third row E3·: the larger of |E31|, |E32| (a turn
+// of the second image and the reflection keep both).
+int larger_lateral(double e31, double e32) { return std::abs(e31) > std::abs(e32) ? kE31Frame : kE32Frame; }
+
+// The charts of a sample (above). The frame: by the motion's E and by the
+// translation fit's t (E3· = (−t2, t1, 0) for [t]×); both frames where they
+// differ, as either can be wrong (Newton reaching another solution, a fit
+// biased by the rotation).
+Charts pick_charts(const Points2& x1, const Points2& x2) {
+  Eigen::Vector3d t = Eigen::Vector3d::UnitX();  // the fit overwrites it
+  double lambda = 0.0;
+  const double fit = translation_fit(x1, x2, &t, &lambda);
+  const int by_fit = larger_lateral(-t(1), t(0));
+  Eigen::Matrix3d E;
+  if (motion_from_translation(x1, x2, t, lambda, &E)) {
+    const double lateral = std::max(std::abs(E(2, 0)), std::abs(E(2, 1)));
+    const int frames = by_fit | larger_lateral(E(2, 0), E(2, 1));
+    if (std::abs(E(2, 2)) < kRatioOnlyE32 * lateral) return {ChartChoice::kE32, frames, by_fit};
+    return {std::abs(E(2, 2)) < kRatioAlsoE32 * lateral ? ChartChoice::kBoth : ChartChoice::kE33, frames, by_fit};
+  }
+  return {fit < kAlsoE32 ? ChartChoice::kBoth : ChartChoice::kE33, by_fit, by_fit};
+}
 
 const poly::TemplateSolver& e32_solver() {
   static const poly::TemplateSolver solver(templates::e_l_6pt_e32::data(), space_e32());
@@ -200,25 +282,25 @@ void solve_e32(const poly::TemplateSolver& solver, const Eigen::Matrix<double, 6
   }
 }
 
-// The charts of the sample by its translation fit (kOnlyE32, kAlsoE32): E32 = 1
-// or, when |t2| > |t1| (E3· ≈ (−t2, t1, 0)), E31 = 1; a turn of the second
-// image and the swap keep |E31|, |E32| of [t]×. `solver32`: the template of
-// E32 = 1 alone.
+// The charts `choice` (kBest: pick_charts) on the sample. `solver32`: the
+// template of E32 = 1 alone.
 int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Points2& x1, const Points2& x2,
                bool polish, RadialSolutions* out, const poly::TemplateSolver& solver32 = e32_solver()) {
   out->clear();
   Eigen::Matrix<double, 6, 9> G;
   ImageFrame frame;
   if (!eliminate_one_lambda<6>(x1, x2, &G, &frame)) return 0;
-  Eigen::Vector3d t = Eigen::Vector3d::UnitX();  // the fit overwrites it
-  const double fit = choice == ChartChoice::kE33 ? 1.0 : translation_fit(x1, x2, &t);
-  const bool reflect = std::abs(t(1)) > std::abs(t(0));
-  if (choice == ChartChoice::kE32 || (choice == ChartChoice::kBest && fit < kOnlyE32)) {
-    solve_e32(solver32, G, reflect, frame, x1, x2, polish, out);
-    return static_cast<int>(out->size());
+  Charts charts{choice, kE32Frame, kE32Frame};
+  if (choice != ChartChoice::kE33) {
+    const Charts picked = pick_charts(x1, x2);
+    charts = choice == ChartChoice::kBest ? picked : Charts{choice, picked.fit_frame, picked.fit_frame};
   }
-  if (choice == ChartChoice::kBoth || (choice == ChartChoice::kBest && fit < kAlsoE32))
-    solve_e32(e32_small_solver(), G, reflect, frame, x1, x2, polish, out);
+  if (charts.choice != ChartChoice::kE33) {
+    const poly::TemplateSolver& e32 = charts.choice == ChartChoice::kE32 ? solver32 : e32_small_solver();
+    for (const int f : {kE32Frame, kE31Frame})
+      if (charts.frames & f) solve_e32(e32, G, f == kE31Frame, frame, x1, x2, polish, out);
+    if (charts.choice == ChartChoice::kE32) return static_cast<int>(out->size());
+  }
   const std::vector<Polynomial> g = g_polynomials(G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
