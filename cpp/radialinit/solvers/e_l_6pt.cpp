@@ -218,13 +218,15 @@ constexpr double kRatioOnlyE32 = 2e-2;
 constexpr double kRatioAlsoE32 = 1.5e-1;
 constexpr double kAlsoE32 = 4e-2;
 
-// The charts of a sample and, for E32 = 1, in which frames: kE32Frame as it is,
-// kE31Frame with the first image reflected (E31 = 1); `fit_frame`, the one of
-// the translation fit alone (the benchmark variants' frame).
+// The charts of a sample and, for E32 = 1, in which frame (kE32Frame as it
+// is, kE31Frame with the first image reflected: E31 = 1) and in which other
+// one (0: none; on the small template); `fit_frame`, the translation fit's
+// alone (the benchmark variants' frame).
 constexpr int kE32Frame = 1, kE31Frame = 2;
 struct Charts {
   ChartChoice choice;
-  int frames;
+  int frame;
+  int other_frame;
   int fit_frame;
 };
 
@@ -232,8 +234,8 @@ struct Charts {
 // of the second image and the reflection keep both).
 int larger_lateral(double e31, double e32) { return std::abs(e31) > std::abs(e32) ? kE31Frame : kE32Frame; }
 
-// The charts of a sample (above). The frame: by the motion's E and by the
-// translation fit's t (E3· = (−t2, t1, 0) for [t]×); both frames where they
+// The charts of a sample (above). The frame: by the motion's E, and the
+// translation fit's t (E3· = (−t2, t1, 0) for [t]×) the other one where they
 // differ, as either can be wrong (Newton reaching another solution, a fit
 // biased by the rotation).
 Charts pick_charts(const Points2& x1, const Points2& x2) {
@@ -244,11 +246,13 @@ Charts pick_charts(const Points2& x1, const Points2& x2) {
   Eigen::Matrix3d E;
   if (motion_from_translation(x1, x2, t, lambda, &E)) {
     const double lateral = std::max(std::abs(E(2, 0)), std::abs(E(2, 1)));
-    const int frames = by_fit | larger_lateral(E(2, 0), E(2, 1));
-    if (std::abs(E(2, 2)) < kRatioOnlyE32 * lateral) return {ChartChoice::kE32, frames, by_fit};
-    return {std::abs(E(2, 2)) < kRatioAlsoE32 * lateral ? ChartChoice::kBoth : ChartChoice::kE33, frames, by_fit};
+    const int by_motion = larger_lateral(E(2, 0), E(2, 1));
+    const int other = by_motion == by_fit ? 0 : by_fit;
+    if (std::abs(E(2, 2)) < kRatioOnlyE32 * lateral) return {ChartChoice::kE32, by_motion, other, by_fit};
+    const bool both = std::abs(E(2, 2)) < kRatioAlsoE32 * lateral;
+    return {both ? ChartChoice::kBoth : ChartChoice::kE33, by_motion, other, by_fit};
   }
-  return {fit < kAlsoE32 ? ChartChoice::kBoth : ChartChoice::kE33, by_fit, by_fit};
+  return {fit < kAlsoE32 ? ChartChoice::kBoth : ChartChoice::kE33, by_fit, 0, by_fit};
 }
 
 const poly::TemplateSolver& e32_solver() {
@@ -290,15 +294,16 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
   Eigen::Matrix<double, 6, 9> G;
   ImageFrame frame;
   if (!eliminate_one_lambda<6>(x1, x2, &G, &frame)) return 0;
-  Charts charts{choice, kE32Frame, kE32Frame};
+  Charts charts{choice, kE32Frame, 0, kE32Frame};
   if (choice != ChartChoice::kE33) {
     const Charts picked = pick_charts(x1, x2);
-    charts = choice == ChartChoice::kBest ? picked : Charts{choice, picked.fit_frame, picked.fit_frame};
+    charts = choice == ChartChoice::kBest ? picked : Charts{choice, picked.fit_frame, 0, picked.fit_frame};
   }
   if (charts.choice != ChartChoice::kE33) {
     const poly::TemplateSolver& e32 = charts.choice == ChartChoice::kE32 ? solver32 : e32_small_solver();
-    for (const int f : {kE32Frame, kE31Frame})
-      if (charts.frames & f) solve_e32(e32, G, f == kE31Frame, frame, x1, x2, polish, out);
+    solve_e32(e32, G, charts.frame == kE31Frame, frame, x1, x2, polish, out);
+    if (charts.other_frame != 0)
+      solve_e32(e32_small_solver(), G, charts.other_frame == kE31Frame, frame, x1, x2, polish, out);
     if (charts.choice == ChartChoice::kE32) return static_cast<int>(out->size());
   }
   const std::vector<Polynomial> g = g_polynomials(G);
