@@ -9,13 +9,13 @@ p99 -12.8 / -11.0 / -9.8 (pure translation) and -12.4 / -11.0 / -10.1
 (forward), of the M distance -13.7 / -12.1 / -11.3 and -13.9 / -12.7 / -11.8;
 99.8 % and 99.9 % recovered. Its chart F33 = 1 alone (f_l1l2_9pt_chart33)
 recovers 0.4 % of the pure translations and 77 % of the forward motions.
-e_l_6pt over the same 1000 (2026-12-15): λ error -13.4 / -12.0 / -11.3 and
--13.4 / -11.6 / -3.3, M distance -14.2 / -13.0 / -12.2 and -14.1 / -12.8 /
--3.0; 99.8 % and 98.5 % recovered: its forward motions fall short of 99 %
-(their translation fit, with up to 0.01 rad of rotation, is often above the
-band that tries E32 = 1; README, "e_l_6pt has a second chart"), so its bar
-there is 97 %. E33 = 1 alone (e_l_6pt_chart33) recovers none of the pure
-translations and 47 % of the forward motions.
+e_l_6pt over the same 1000 (2026-12-15 18:31 UTC): λ error -13.4 / -12.0 /
+-11.3 and -13.4 / -11.9 / -10.4, M distance -14.2 / -13.0 / -12.2 and
+-14.1 / -13.0 / -12.0; 99.8 % and 99.6 % recovered (its chart
+by a Newton motion from the translation fit; README, "e_l_6pt has a second
+chart"). The forward instances it misses (4 of 1000) every chart and both
+image orders miss alike. E33 = 1 alone (e_l_6pt_chart33) recovers none of
+the pure translations and 47 % of the forward motions.
 """
 
 from __future__ import annotations
@@ -31,8 +31,6 @@ from solver_metrics import lambda_error, matrix_distance
 COUNT = 200
 # per solver: (λ error, M distance) tolerances
 TOLERANCES = {"f_l_8pt": (1e-8, 1e-10), "f_l1l2_9pt": (1e-8, 1e-9), "e_l_6pt": (1e-8, 1e-10)}
-# per (solver, motion): the share that must be recovered, if not 99 %
-RECOVERED = {("e_l_6pt", True): 0.97}
 
 
 def translating_pair(n: int, rng, forward: bool, single_lambda: bool):
@@ -76,4 +74,4 @@ def test_translation_recovers_truth(name, forward):
     err = closest(name, forward, seed=13)
     lambda_tol, matrix_tol = TOLERANCES[name]
     ok = (err[:, 0] < lambda_tol) & (err[:, 1] < matrix_tol)
-    assert np.mean(ok) >= RECOVERED.get((name, forward), 0.99), f"{name}: {np.mean(~ok):.1%} of {COUNT} instances not recovered"
+    assert np.mean(ok) >= 0.99, f"{name}: {np.mean(~ok):.1%} of {COUNT} instances not recovered"
