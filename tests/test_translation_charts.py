@@ -75,3 +75,13 @@ def test_translation_recovers_truth(name, forward):
     lambda_tol, matrix_tol = TOLERANCES[name]
     ok = (err[:, 0] < lambda_tol) & (err[:, 1] < matrix_tol)
     assert np.mean(ok) >= 0.99, f"{name}: {np.mean(~ok):.1%} of {COUNT} instances not recovered"
+
+
+def test_e_l_6pt_forward_over_1000():
+    """The 1000 forward motions of the docstring (seeds 100–104): e_l_6pt's
+    chart rule recovers 99.6 % of them, the translation-fit rule before it
+    98.5 %."""
+    err = np.vstack([closest("e_l_6pt", True, seed) for seed in range(100, 105)])
+    lambda_tol, matrix_tol = TOLERANCES["e_l_6pt"]
+    ok = (err[:, 0] < lambda_tol) & (err[:, 1] < matrix_tol)
+    assert np.mean(ok) >= 0.99, f"e_l_6pt: {np.mean(~ok):.1%} of {len(ok)} forward motions not recovered"

@@ -167,7 +167,7 @@ double translation_fit(const Points2& x1, const Points2& x2, Eigen::Vector3d* t,
 // (t, R, λ), |t| = 1, from the translation fit's (t, λ) and R = I: with
 // v = R u1, w = u2 × t, ∂r/∂t = v × u2, ∂r/∂ω = v × w (R ← exp([ω]×) R) and
 // ∂r/∂λ = r1² (u2ᵀ E)₃ + r2² (E u1)₃; a seventh row tᵀ dt = 0 keeps |t|. Near a
-// translation it reaches the true motion, whose E picks the chart. Returns
+// translation it mostly reaches the true motion, whose E picks the chart. Returns
 // whether every |r_i| ends below kMotionResidual, and E = [t]× R in *E.
 constexpr int kMotionIterations = 20;
 constexpr double kMotionResidual = 1e-8;
