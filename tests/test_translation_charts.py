@@ -85,3 +85,22 @@ def test_e_l_6pt_forward_over_1000():
     lambda_tol, matrix_tol = TOLERANCES["e_l_6pt"]
     ok = (err[:, 0] < lambda_tol) & (err[:, 1] < matrix_tol)
     assert np.mean(ok) >= 0.99, f"e_l_6pt: {np.mean(~ok):.1%} of {len(ok)} forward motions not recovered"
+
+
+@pytest.mark.parametrize("name", ["f_l1l2_9pt", "e_l_6pt"])
+def test_solutions_of_two_charts_count_once(name):
+    """Near a translation both charts solve (f_l1l2_9pt near a plane too);
+    where both are regular they find the same roots, which must come back once,
+    and never more than the problem's number of solutions."""
+    spec = solvers.SOLVERS[name]
+    rng = np.random.default_rng(21)
+    for _ in range(60):
+        x1, x2, *_ = translating_pair(spec.num_points, rng, True, spec.single_lambda)
+        sols = getattr(solvers, name)(x1, x2)
+        assert len(sols) <= spec.max_solutions
+        for i, a in enumerate(sols):
+            for b in sols[:i]:
+                same = (abs(a.lambda1 - b.lambda1) <= 1e-8 * (1 + abs(b.lambda1))
+                        and abs(a.lambda2 - b.lambda2) <= 1e-8 * (1 + abs(b.lambda2))
+                        and np.linalg.norm(a.M - b.M) <= 1e-8)
+                assert not same, f"{name} returned a solution twice (λ = {a.lambda1:.6g})"

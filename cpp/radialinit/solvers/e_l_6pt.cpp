@@ -13,6 +13,7 @@
 #include "radialinit/poly/elimination_template.h"
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/one_lambda_epipolar.h"
+#include "radialinit/solvers/solution_set.h"
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/e_l_6pt.h"
@@ -80,6 +81,9 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
                     E[3 * i + j] * trace);
   return out;
 }
+
+// The problem's number of solutions (seed §4.2.1), the most one call returns.
+constexpr std::size_t kMaxSolutions = 52;
 
 // Polishing iterations (Gauss-Newton on the original constraints) per solution.
 constexpr int kPolishIterations = 3;
@@ -282,7 +286,7 @@ void solve_e32(const poly::TemplateSolver& solver, const Eigen::Matrix<double, 6
     if (!E.allFinite()) continue;
     double lambda = x(3);
     if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);
-    out->push_back({canonical_matrix(E), lambda, lambda});
+    append_new({canonical_matrix(E), lambda, lambda}, x1, x2, kMaxSolutions, out);
   }
 }
 
@@ -319,7 +323,7 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     if (!E.allFinite()) continue;
     double lambda = x(3);
     if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);
-    out->push_back({canonical_matrix(E), lambda, lambda});
+    append_new({canonical_matrix(E), lambda, lambda}, x1, x2, kMaxSolutions, out);
   }
   return static_cast<int>(out->size());
 }

@@ -16,6 +16,7 @@
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/coordinate_scale.h"
 #include "radialinit/solvers/image_frame.h"
+#include "radialinit/solvers/solution_set.h"
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/f_l1l2_9pt.h"
@@ -177,23 +178,11 @@ bool eliminate_for_f32(const Points2& y1, const Points2& y2, const Eigen::Matrix
   return best >= 0.0;
 }
 
-// True if `s` is one of out[0, end) (the same λ1, λ2 and M to 1e-8, relative):
-// the two charts return the same solutions where F32 ≠ 0 ≠ F33.
-bool already_in(const RadialSolution& s, const RadialSolutions& out, size_t end) {
-  for (size_t k = 0; k < end; ++k) {
-    const RadialSolution& o = out[k];
-    if (std::abs(s.lambda1 - o.lambda1) <= 1e-8 * (1.0 + std::abs(o.lambda1)) &&
-        std::abs(s.lambda2 - o.lambda2) <= 1e-8 * (1.0 + std::abs(o.lambda2)) && (s.M - o.M).norm() <= 1e-8)
-      return true;
-  }
-  return false;
-}
-
 // The solutions of the chart's system for G in `frame`, appended to *out
-// (those not among its first `known` already, at most 24 in all).
+// (those not in it already, at most 24 in all: solution_set.h).
 void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const Eigen::Matrix<double, 9, 7>& G,
-                    const ImageFrame& frame, const CoordinateScale& scale, RadialSolutions* out) {
-  const size_t known = out->size();
+                    const ImageFrame& frame, const CoordinateScale& scale, const Points2& x1, const Points2& x2,
+                    RadialSolutions* out) {
   const std::vector<Polynomial> g = g_polynomials(chart, G);
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
@@ -212,7 +201,7 @@ void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, cons
     const double l1 = scale.lambda(x(2)), l2 = scale.lambda(x(3));
     if (!F.allFinite() || !std::isfinite(l1) || !std::isfinite(l2)) continue;
     const RadialSolution sol{canonical_matrix(F), frame.swap ? l2 : l1, frame.swap ? l1 : l2};
-    if (out->size() < 24 && !already_in(sol, *out, known)) out->push_back(sol);
+    append_new(sol, x1, x2, 24, out);
   }
 }
 
@@ -230,7 +219,7 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
   // The block holds F31λ2 but not F32λ2: the first image's quarter turn matters.
   if (!eliminate_in_best_frame<9, 16>(y1, y2, epipolar_row, TurnedImage::kFirst, &G, &frame)) return 0;
   if (choice == ChartChoice::kF33) {
-    solve_in_chart(chart_f33(), f33_solver, G, frame, scale, out);
+    solve_in_chart(chart_f33(), f33_solver, G, frame, scale, x1, x2, out);
     return static_cast<int>(out->size());
   }
   const DistortionFree d = undistorted_f(y1, y2);
@@ -240,12 +229,12 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
   // The chosen chart, then the other one if `both` or if the first gave nothing.
   for (int k = 0; k < 2 && (k == 0 || both || out->empty()); ++k) {
     if ((k == 0) != f32_first) {
-      solve_in_chart(chart_f33(), f33_solver, G, frame, scale, out);
+      solve_in_chart(chart_f33(), f33_solver, G, frame, scale, x1, x2, out);
       continue;
     }
     ImageFrame frame32;
     Eigen::Matrix<double, 9, 7> G32;
-    if (eliminate_for_f32(y1, y2, d.F, &frame32, &G32)) solve_in_chart(chart_f32(), f32_solver, G32, frame32, scale, out);
+    if (eliminate_for_f32(y1, y2, d.F, &frame32, &G32)) solve_in_chart(chart_f32(), f32_solver, G32, frame32, scale, x1, x2, out);
   }
   return static_cast<int>(out->size());
 }

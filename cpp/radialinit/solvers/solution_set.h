@@ -1,0 +1,46 @@
+// Solutions gathered from more than one chart (f_l1l2_9pt, e_l_6pt): where
+// both charts are regular they find the same roots, and polishing can bring
+// two roots of one chart onto the same solution; each must count once, and a
+// solver never returns more than its maximal number of solutions.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+#include "radialinit/types.h"
+
+namespace radialinit {
+
+// The same λ1, λ2 and (canonical) M to 1e-8, relative for the λs.
+inline bool same_solution(const RadialSolution& a, const RadialSolution& b) {
+  return std::abs(a.lambda1 - b.lambda1) <= 1e-8 * (1.0 + std::abs(b.lambda1)) &&
+         std::abs(a.lambda2 - b.lambda2) <= 1e-8 * (1.0 + std::abs(b.lambda2)) && (a.M - b.M).norm() <= 1e-8;
+}
+
+// Σ (u2ᵀ M u1)² / (|u1|² |u2|²) over the sample, u_i = (x, y, 1 + λ_i r²): of
+// two copies of one root, the one that fits the sample better.
+inline double sample_residual(const RadialSolution& s, const Points2& x1, const Points2& x2) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < x1.size(); ++i) {
+    const Eigen::Vector3d u1(x1[i](0), x1[i](1), 1.0 + s.lambda1 * x1[i].squaredNorm());
+    const Eigen::Vector3d u2(x2[i](0), x2[i](1), 1.0 + s.lambda2 * x2[i].squaredNorm());
+    const double e = u2.dot(s.M * u1);
+    sum += e * e / (u1.squaredNorm() * u2.squaredNorm());
+  }
+  return sum;
+}
+
+// Appends `s` (a solution for the sample x1, x2) to *out, unless *out holds the
+// same one (which `s` then replaces if it fits the sample better) or `cap`
+// solutions already.
+inline void append_new(const RadialSolution& s, const Points2& x1, const Points2& x2, std::size_t cap,
+                       RadialSolutions* out) {
+  for (RadialSolution& o : *out) {
+    if (!same_solution(s, o)) continue;
+    if (sample_residual(s, x1, x2) < sample_residual(o, x1, x2)) o = s;
+    return;
+  }
+  if (out->size() < cap) out->push_back(s);
+}
+
+}  // namespace radialinit
