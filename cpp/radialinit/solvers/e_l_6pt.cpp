@@ -62,12 +62,11 @@ std::vector<Polynomial> essential_matrix(const std::vector<Polynomial>& g) {
           Polynomial::variable(s, 1), Polynomial::variable(s, 2), Polynomial::constant(s, 1.0)};
 }
 
-// Eqs 20-22: the epipolar remainder, det E and the nine entries of
-// 2 E Eᵀ E - trace(E Eᵀ) E.
-std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
-  const std::vector<Polynomial> E = essential_matrix(g);
-  const Polynomial lambda = Polynomial::variable(space(), 3);
-  std::vector<Polynomial> out = {lambda * E[2] + g[4], poly::det3(E.data())};
+// Eqs 20-22 for E (row-major, entries of either chart) and λ: the epipolar
+// remainder λ E13 + g5, det E and the nine entries of 2 E Eᵀ E - trace(E Eᵀ) E.
+std::vector<Polynomial> essential_system(const std::vector<Polynomial>& E, const Polynomial& lambda,
+                                         const Polynomial& g5) {
+  std::vector<Polynomial> out = {lambda * E[2] + g5, poly::det3(E.data())};
   std::vector<Polynomial> EEt;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -80,6 +79,10 @@ std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
       out.push_back(2.0 * (E[j] * EEt[3 * i] + E[3 + j] * EEt[3 * i + 1] + E[6 + j] * EEt[3 * i + 2]) -
                     E[3 * i + j] * trace);
   return out;
+}
+
+std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
+  return essential_system(essential_matrix(g), Polynomial::variable(space(), 3), g[4]);
 }
 
 // The problem's number of solutions (seed §4.2.1), the most one call returns.
@@ -113,17 +116,7 @@ std::vector<Polynomial> reduced_system_e32(const std::vector<Polynomial>& g) {
   const std::vector<Polynomial> E = {-g[0], -g[1], -g[5], -g[2], -g[3], Polynomial::variable(s, 0),
                                      Polynomial::variable(s, 1), Polynomial::constant(s, 1.0),
                                      Polynomial::variable(s, 2)};
-  std::vector<Polynomial> out = {Polynomial::variable(s, 3) * E[2] + g[4], poly::det3(E.data())};
-  std::vector<Polynomial> EEt;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      EEt.push_back(E[3 * i] * E[3 * j] + E[3 * i + 1] * E[3 * j + 1] + E[3 * i + 2] * E[3 * j + 2]);
-  const Polynomial trace = EEt[0] + EEt[4] + EEt[8];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      out.push_back(2.0 * (E[j] * EEt[3 * i] + E[3 + j] * EEt[3 * i + 1] + E[6 + j] * EEt[3 * i + 2]) -
-                    E[3 * i + j] * trace);
-  return out;
+  return essential_system(E, Polynomial::variable(s, 3), g[4]);
 }
 
 // G of the frame with the first image's x and y exchanged (a reflection, which
@@ -259,6 +252,11 @@ Charts pick_charts(const Points2& x1, const Points2& x2) {
   return {fit < kAlsoE32 ? ChartChoice::kBoth : ChartChoice::kE33, by_fit, 0, by_fit};
 }
 
+const poly::TemplateSolver& e33_solver() {
+  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
+  return solver;
+}
+
 const poly::TemplateSolver& e32_solver() {
   static const poly::TemplateSolver solver(templates::e_l_6pt_e32::data(), space_e32());
   return solver;
@@ -267,6 +265,16 @@ const poly::TemplateSolver& e32_solver() {
 const poly::TemplateSolver& e32_small_solver() {
   static const poly::TemplateSolver solver(templates::e_l_6pt_e32_small::data(), space_e32());
   return solver;
+}
+
+// A root's E in the chart's frame, back in the original images, polished and
+// added to *out (solution_set.h).
+void add_root(Eigen::Matrix3d E, double lambda, const ImageFrame& frame, const Points2& x1, const Points2& x2,
+              bool polish, RadialSolutions* out) {
+  E = frame.undo(E);
+  if (!E.allFinite()) return;
+  if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);
+  append_new({canonical_matrix(E), lambda, lambda}, x1, x2, kMaxSolutions, out);
 }
 
 // The chart E32 = 1 (E31 = 1 when `reflect`) on the elimination G in `frame`.
@@ -282,11 +290,7 @@ void solve_e32(const poly::TemplateSolver& solver, const Eigen::Matrix<double, 6
     E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
         -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), x(0), x(1), 1.0, x(2);
     if (reflect) E.col(0).swap(E.col(1));
-    E = frame.undo(E);
-    if (!E.allFinite()) continue;
-    double lambda = x(3);
-    if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);
-    append_new({canonical_matrix(E), lambda, lambda}, x1, x2, kMaxSolutions, out);
+    add_root(E, x(3), frame, x1, x2, polish, out);
   }
 }
 
@@ -319,11 +323,7 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     Eigen::Matrix3d E;
     E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
         -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), x(0), x(1), x(2), 1.0;
-    E = frame.undo(E);
-    if (!E.allFinite()) continue;
-    double lambda = x(3);
-    if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);
-    append_new({canonical_matrix(E), lambda, lambda}, x1, x2, kMaxSolutions, out);
+    add_root(E, x(3), frame, x1, x2, polish, out);
   }
   return static_cast<int>(out->size());
 }
@@ -331,15 +331,13 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
 }  // namespace
 
 int e_l_6pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
-  return solve_with(solver, ChartChoice::kBest, x1, x2, true, out);
+  return solve_with(e33_solver(), ChartChoice::kBest, x1, x2, true, out);
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
 int e_l_6pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
-  return solve_with(solver, ChartChoice::kBest, x1, x2, false, out);
+  return solve_with(e33_solver(), ChartChoice::kBest, x1, x2, false, out);
 }
 
 int e_l_6pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
@@ -358,23 +356,19 @@ int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
 }
 
 int e_l_6pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
-  return solve_with(solver, ChartChoice::kE33, x1, x2, true, out);
+  return solve_with(e33_solver(), ChartChoice::kE33, x1, x2, true, out);
 }
 
 int e_l_6pt_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
-  return solve_with(solver, ChartChoice::kE32, x1, x2, true, out);
+  return solve_with(e33_solver(), ChartChoice::kE32, x1, x2, true, out);
 }
 
 int e_l_6pt_small_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
-  return solve_with(solver, ChartChoice::kE32, x1, x2, true, out, e32_small_solver());
+  return solve_with(e33_solver(), ChartChoice::kE32, x1, x2, true, out, e32_small_solver());
 }
 
 int e_l_6pt_both_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
-  return solve_with(solver, ChartChoice::kBoth, x1, x2, true, out);
+  return solve_with(e33_solver(), ChartChoice::kBoth, x1, x2, true, out);
 }
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS
