@@ -407,14 +407,19 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
     held = held_out_points(rec, HELD_OUT_FRACTION, seed)
     names = AUTO_CANDIDATES if final_model == "auto" else tuple(dict.fromkeys(("SIMPLE_DIVISION", final_model)))
     threads = options.num_threads
-    runs = {m: evaluate_model(rec, held, {cid: m for cid in rec.cameras}, circles, (), threads) for m in names}
+    trials = {m: _trial(rec, held, {cid: m for cid in rec.cameras}, circles, (), threads) for m in names}
+    runs = {m: evidence for m, (_, evidence) in trials.items()}
     cameras = {}
     for cid in rec.cameras:
         model, reason = _choose({m: runs[m][cid] for m in names}, final_model)
         cameras[cid] = {"model": model, "reason": reason, "principal_point_refined": False,
                         "candidates": {m: runs[m][cid] for m in names}}
     if refine_principal_point is not False:
-        _choose_principal_points(rec, held, cameras, circles, bool(refine_principal_point), threads)
+        chosen = {c["model"] for c in cameras.values()}
+        # One model for every camera: its candidate run is the principal points' held trial.
+        held_trial = trials[chosen.pop()] if len(chosen) == 1 else None
+        _choose_principal_points(rec, held, cameras, circles, bool(refine_principal_point), threads, held_trial)
+    del trials
     final, added, deleted = _final(rec, cache, options, cameras, circles, robust)
     info = {"requested": final_model, "held_out_fraction": HELD_OUT_FRACTION, "seed": seed,
             "num_images_registered_after_the_upgrade": added, "robust_end": deleted is not None,
@@ -427,17 +432,20 @@ def upgrade_model(rec, cache, options, final_model: str, circles: dict | None = 
     return final, info
 
 
-def _choose_principal_points(rec, held: dict, cameras: dict, circles: dict, forced: bool, num_threads: int) -> None:
+def _choose_principal_points(rec, held: dict, cameras: dict, circles: dict, forced: bool, num_threads: int,
+                             held_trial=None) -> None:
     """Sets ``principal_point_refined`` of each upgraded camera of ``cameras``:
     with every upgraded principal point freed (:func:`_trial`), a camera's is
     kept free if it moved at least ``MIN_PRINCIPAL_POINT_SIGMAS`` and lowered
     its held-out error by ``PRINCIPAL_POINT_MARGIN`` (or if ``forced`` and no
-    image circle gave it); ``principal_point_evidence`` says why."""
+    image circle gave it); ``principal_point_evidence`` says why.
+    ``held_trial``: the :func:`_trial` of the chosen models with every
+    principal point held, if it was run already."""
     models = {cid: c["model"] for cid, c in cameras.items()}
     candidates = [cid for cid, m in models.items() if m != "SIMPLE_DIVISION"]
     if not candidates:
         return
-    held_trial, held_evidence = _trial(rec, held, models, circles, (), num_threads)
+    held_trial, held_evidence = held_trial or _trial(rec, held, models, circles, (), num_threads)
     free_trial, free_evidence = _trial(rec, held, models, circles, candidates, num_threads)
     sigmas = principal_point_shifts_in_sigmas(held_trial, free_trial, candidates, num_threads)
     for cid in candidates:
