@@ -242,14 +242,17 @@ class _RowSubsets:
         return pr == nr and int(np.sum(piv >= ne_here + nr)) == self.np_ - self.dim
 
 
+def by_degree(eqs, row: Row) -> tuple:
+    """A row's sort key: its degree, then its equation and multiplier."""
+    return sum(row[1]) + eqs[row[0]].degree, row[0], grevlex_key(row[1])
+
+
 def reduce_rows(eqs, rows, E, R, P, dim) -> list:
     """Greedy row removal while the rank condition holds: rows of the highest
     degree first, tried in halving chunks (a chunk that can go, goes at once)."""
     rows = drop_lonely_rows(eqs, rows, E)
     check = _RowSubsets(eqs, rows, E, R, P, dim)
-    order = sorted(range(len(rows)), reverse=True,
-                   key=lambda k: (sum(rows[k][1]) + eqs[rows[k][0]].degree, rows[k][0],
-                                  grevlex_key(rows[k][1])))
+    order = sorted(range(len(rows)), reverse=True, key=lambda k: by_degree(eqs, rows[k]))
     keep = np.ones(len(rows), dtype=bool)
     pending = [order]
     while pending:
@@ -269,7 +272,7 @@ def drop_dependent_rows(eqs, rows, E, R, P, keep: int = 0) -> list:
     the first `keep` of the others: those are combinations of the kept rows, so
     the row space, and with it the rank condition, stays the same (only exact
     redundancy goes)."""
-    order = sorted(rows, key=lambda r: (sum(r[1]) + eqs[r[0]].degree, r[0], grevlex_key(r[1])))
+    order = sorted(rows, key=lambda r: by_degree(eqs, r))
     C = coefficient_matrix(eqs, order, list(E) + list(R) + list(P))
     independent = set(zp.pivot_columns(C.T, eqs[0].p).tolist())
     dependent = [k for k in range(len(order)) if k not in independent][:keep]

@@ -68,21 +68,29 @@ def trace_constraint(E: list[list[Poly]]) -> list[Poly]:
             for i in range(3) for j in range(3)]
 
 
+def essential_system(E: list[list[Poly]], lam: Poly, g5: Poly) -> list[Poly]:
+    """Eqs 20–22 for E (either chart's entries) and λ."""
+    return [lam * E[0][2] + g5, det3(E), *trace_constraint(E)]
+
+
 def reduced_system(g: list[Poly], x: list[Poly]) -> list[Poly]:
     """Eqs 20–22 from the six g_i (index 0..5)."""
-    E = essential_matrix(g, x)
-    return [x[LAM] * E[0][2] + g[4], det3(E), *trace_constraint(E)]
+    return essential_system(essential_matrix(g, x), x[LAM], g[4])
+
+
+def random_g(rng: np.random.Generator, p: int, g_monomials: list[tuple]) -> list[Poly]:
+    """The six g_i of a random instance over Z_p (random point coordinates,
+    G–J elimination mod p), the trailing monomials read as `g_monomials`."""
+    pts = zp.random_elements(rng, (6, 4), p)
+    R, piv = zp.rref(epipolar_rows(pts[:, :2], pts[:, 2:]) % p, p)
+    if list(piv) != list(range(6)):
+        raise ArithmeticError("non-generic instance (G–J pivots)")
+    return [Poly({m: R[i, 6 + k] for k, m in enumerate(g_monomials)}, NVARS, p) for i in range(6)]
 
 
 def equations(rng: np.random.Generator, p: int) -> list[Poly]:
-    """A random instance over Z_p: random point coordinates, G–J elimination mod p."""
-    pts = zp.random_elements(rng, (6, 4), p)
-    C = epipolar_rows(pts[:, :2], pts[:, 2:]) % p
-    R, piv = zp.rref(C, p)
-    if list(piv) != list(range(6)):
-        raise ArithmeticError("non-generic instance (G–J pivots)")
-    g = [Poly({m: R[i, 6 + k] for k, m in enumerate(G_MONOMIALS)}, NVARS, p) for i in range(6)]
-    return reduced_system(g, [Poly.var(i, NVARS, p) for i in range(NVARS)])
+    """A random instance over Z_p."""
+    return reduced_system(random_g(rng, p, G_MONOMIALS), [Poly.var(i, NVARS, p) for i in range(NVARS)])
 
 
 def seed_multipliers() -> list[list[tuple]]:

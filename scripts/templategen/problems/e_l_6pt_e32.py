@@ -28,39 +28,33 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import zp
-from ..poly import Poly, det3, monomials_upto
+from ..poly import Poly, monomials_upto
 from ..template import Variant
-from .e_l_6pt import epipolar_rows, trace_constraint
+from .e_l_6pt import essential_system, random_g
 
 NAME = "e_l_6pt_e32"
 VARIABLES = ("E23", "E31", "E33", "lambda")
 NVARS = 4
 E23, E31, E33, LAM = range(NVARS)
 # exponents of the 9 trailing monomials of e_l_6pt's X with E32 = 1
+G_MONOMIALS = [(1, 0, 0, 1), (1, 0, 0, 0), (0, 1, 0, 1), (0, 0, 0, 1), (0, 0, 1, 2),
+               (0, 1, 0, 0), (0, 0, 0, 0), (0, 0, 1, 1), (0, 0, 1, 0)]
 # per-variable caps on the multipliers' exponents of the unreduced degree-12
 # expansion (E33 as the action variable): (2, 2, 3, 4), 723 × 650, satisfies
 # the rank condition too but fails 4.5 % of the rotation sweep at 0.3 rad
 CAPS = (2, 3, 3, 6)
-G_MONOMIALS = [(1, 0, 0, 1), (1, 0, 0, 0), (0, 1, 0, 1), (0, 0, 0, 1), (0, 0, 1, 2),
-               (0, 1, 0, 0), (0, 0, 0, 0), (0, 0, 1, 1), (0, 0, 1, 0)]
 
 
 def reduced_system(g: list[Poly], x: list[Poly]) -> list[Poly]:
     """Eqs 20–22 from the six g_i (index 0..5)."""
     one = Poly.const(1, NVARS, g[0].p)
     E = [[-g[0], -g[1], -g[5]], [-g[2], -g[3], x[E23]], [x[E31], one, x[E33]]]
-    return [x[LAM] * E[0][2] + g[4], det3(E), *trace_constraint(E)]
+    return essential_system(E, x[LAM], g[4])
 
 
 def equations(rng: np.random.Generator, p: int) -> list[Poly]:
-    """A random instance over Z_p: random point coordinates, G–J elimination mod p."""
-    pts = zp.random_elements(rng, (6, 4), p)
-    R, piv = zp.rref(epipolar_rows(pts[:, :2], pts[:, 2:]) % p, p)
-    if list(piv) != list(range(6)):
-        raise ArithmeticError("non-generic instance (G–J pivots)")
-    g = [Poly({m: R[i, 6 + k] for k, m in enumerate(G_MONOMIALS)}, NVARS, p) for i in range(6)]
-    return reduced_system(g, [Poly.var(i, NVARS, p) for i in range(NVARS)])
+    """A random instance over Z_p: e_l_6pt's g_i, read in this chart."""
+    return reduced_system(random_g(rng, p, G_MONOMIALS), [Poly.var(i, NVARS, p) for i in range(NVARS)])
 
 
 def variants() -> list[Variant]:
