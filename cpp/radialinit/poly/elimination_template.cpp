@@ -248,31 +248,43 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
   return M->allFinite() && S->allFinite();
 }
 
-int TemplateSolver::solve(const std::vector<Polynomial>& eqs,
-                          std::vector<Eigen::VectorXd>* solutions) const {
-  Eigen::MatrixXd M, S;
-  if (!action_matrix(eqs, &M, &S)) return 0;
-  RealEigenpairs eig;
-  if (!eig.compute(M)) return 0;
-  const Eigen::VectorXcd& values = eig.eigenvalues();
-  int found = 0;
+bool TemplateSolver::roots(const std::vector<Polynomial>& eqs, Roots* roots) const {
+  Eigen::MatrixXd M;
+  roots->values.clear();
+  if (!action_matrix(eqs, &M, &roots->S) || !roots->eigen.compute(M)) return false;
+  const Eigen::VectorXcd& values = roots->eigen.eigenvalues();
   for (int i = 0; i < t_.dim; ++i) {
     const std::complex<double> ev = values(i);
     // Real, or a near-real pair (round-off can split a double real root):
     // keep the real part of one of the pair.
     if (std::abs(ev.imag()) > 1e-8 * std::max(1.0, std::abs(ev.real()))) continue;
     if (ev.imag() < 0.0) continue;
-    const Eigen::VectorXd v = eig.eigenvector(ev.real());
-    Eigen::Index big;
-    v.cwiseAbs().maxCoeff(&big);
-    const Eigen::VectorXd xb = v / v(big);
-    const Eigen::VectorXd xp = S * xb;
-    const double one = xp(t_.unit_position);
-    if (!(std::abs(one) > 1e-12 * xp.cwiseAbs().maxCoeff())) continue;
-    Eigen::VectorXd x(t_.nvars);
-    for (int var = 0; var < t_.nvars; ++var) x(var) = xp(t_.variable_position[var]) / one;
-    x(t_.action_variable) = ev.real();
-    if (!x.allFinite()) continue;
+    roots->values.push_back(ev.real());
+  }
+  return true;
+}
+
+bool TemplateSolver::solution_at(const Roots& roots, double value, Eigen::VectorXd* x) const {
+  const Eigen::VectorXd v = roots.eigen.eigenvector(value);
+  Eigen::Index big;
+  v.cwiseAbs().maxCoeff(&big);
+  const Eigen::VectorXd xp = roots.S * (v / v(big));
+  const double one = xp(t_.unit_position);
+  if (!(std::abs(one) > 1e-12 * xp.cwiseAbs().maxCoeff())) return false;
+  x->resize(t_.nvars);
+  for (int var = 0; var < t_.nvars; ++var) (*x)(var) = xp(t_.variable_position[var]) / one;
+  (*x)(t_.action_variable) = value;
+  return x->allFinite();
+}
+
+int TemplateSolver::solve(const std::vector<Polynomial>& eqs,
+                          std::vector<Eigen::VectorXd>* solutions) const {
+  static thread_local Roots r;
+  if (!roots(eqs, &r)) return 0;
+  int found = 0;
+  Eigen::VectorXd x;
+  for (const double value : r.values) {
+    if (!solution_at(r, value, &x)) continue;
     solutions->push_back(x);
     ++found;
   }

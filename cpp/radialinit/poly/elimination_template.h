@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "radialinit/poly/polynomial.h"
+#include "radialinit/poly/real_eigenpairs.h"
 
 namespace radialinit {
 
@@ -52,6 +53,19 @@ class TemplateSolver {
   // number; 0 when the instance is degenerate (a zero pivot or a singular
   // block). Never throws on finite input.
   int solve(const std::vector<Polynomial>& equations, std::vector<Eigen::VectorXd>* solutions) const;
+
+  // The two halves of solve(), for a problem that recovers the other unknowns
+  // from the action variable's value more cheaply than from an eigenvector.
+  struct Roots {
+    RealEigenpairs eigen;   // of the action matrix
+    Eigen::MatrixXd S;      // X_P = S X_B
+    std::vector<double> values;  // its real eigenvalues (one of a near-real pair)
+  };
+  // False when the instance is degenerate.
+  bool roots(const std::vector<Polynomial>& equations, Roots* roots) const;
+  // The unknowns at the real eigenvalue `value` of `roots`, from its
+  // eigenvector; false when that is not a finite affine solution.
+  bool solution_at(const Roots& roots, double value, Eigen::VectorXd* x) const;
 
   // The action matrix and the map S (P monomials in basis coordinates: X_P =
   // S X_B) for one instance; false when degenerate. Exposed for tests.

@@ -92,6 +92,29 @@ Eigen::Matrix3d chart_matrix(const Chart& chart, const Eigen::Matrix<double, 8, 
   return F;
 }
 
+// The chart's two F unknowns at a root λ: there λ F13 + g5 = 0 and
+// λ F23 + g7 = 0 are linear in them (each trailing monomial holds at most one
+// of them), a 2×2 system that costs less than the eigenvector. False when it
+// is singular at λ to working precision.
+bool unknowns_at(const Chart& chart, const Eigen::Matrix<double, 8, 7>& G, double lambda, double* x) {
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 7; ++k) {
+    const int* e = chart.g_monomials[k];
+    const double w = std::pow(lambda, e[2]);
+    const Eigen::Vector2d c(w * (G(4, k) - lambda * G(5, k)), w * (G(6, k) - lambda * G(7, k)));
+    if (e[0] == 1) A.col(0) += c;
+    else if (e[1] == 1) A.col(1) += c;
+    else b -= c;
+  }
+  const double det = A.determinant();
+  if (!(std::abs(det) > 1e-10 * A.cwiseAbs().maxCoeff() * A.cwiseAbs().maxCoeff())) return false;
+  x[0] = (b(0) * A(1, 1) - A(0, 1) * b(1)) / det;
+  x[1] = (A(0, 0) * b(1) - b(0) * A(1, 0)) / det;
+  x[2] = lambda;
+  return std::isfinite(x[0]) && std::isfinite(x[1]);
+}
+
 // (F31 : F32 : F33) of the distortion-free solution: at λ = 0 the rows of F13λ
 // and F23λ say g5 = g7 = 0, two linear equations in F31, F32 and F33 (the
 // trailing monomial 1 of the chart F33 = 1).
@@ -150,10 +173,12 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
   const Chart& chart = second ? chart_f32() : chart_f33();
   const Eigen::Matrix<double, 8, 7> Gc = reflect ? reflect_first(G) : G;
   const std::vector<Polynomial> g = g_polynomials(chart, Gc);
-  static thread_local std::vector<Eigen::VectorXd> xs;
-  xs.clear();
-  (second ? f32_solver() : f33_solver).solve(reduced_system(chart, g), &xs);
-  for (const Eigen::VectorXd& x : xs) {
+  const poly::TemplateSolver& solver = second ? f32_solver() : f33_solver;
+  static thread_local poly::TemplateSolver::Roots roots;
+  if (!solver.roots(reduced_system(chart, g), &roots)) return 0;
+  Eigen::VectorXd x(3);
+  for (const double root : roots.values) {
+    if (!unknowns_at(chart, Gc, root, x.data()) && !solver.solution_at(roots, root, &x)) continue;
     Eigen::Matrix3d F = chart_matrix(chart, Gc, x.data());
     if (reflect) F.col(0).swap(F.col(1));
     F = frame.undo(F);

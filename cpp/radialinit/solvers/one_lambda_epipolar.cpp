@@ -1,6 +1,7 @@
 #include "radialinit/solvers/one_lambda_epipolar.h"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace radialinit {
 
@@ -19,8 +20,14 @@ namespace {
 // errors are those of the full iterations (median and p95 within 0.01 in log10).
 constexpr double kConvergedStep = 1e-8;
 
-using Residuals = Eigen::Matrix<double, Eigen::Dynamic, 1>;
-using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, 10>;  // 9 entries of M, then λ
+// The minimal solvers polish on at most kMaxPoints points: one residual a point,
+// det M, and the nine of the trace constraint (essential). Fixed-capacity
+// storage: a polishing step allocates nothing.
+constexpr int kMaxPoints = 8;
+constexpr int kMaxRows = kMaxPoints + 10;
+using Residuals = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
+using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, 10, 0, kMaxRows, 10>;  // 9 entries of M, then λ
+using ReducedJacobian = Eigen::Matrix<double, Eigen::Dynamic, 9, 0, kMaxRows, 9>;
 
 Eigen::Matrix3d unit_matrix(int k) {
   Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
@@ -71,6 +78,8 @@ void refine_one_lambda(const Points2& x1, const Points2& x2, bool essential, int
   Eigen::Index fr, fc;
   M->cwiseAbs().maxCoeff(&fr, &fc);
   if (!((*M)(fr, fc) != 0.0) || !M->allFinite() || !std::isfinite(*lambda)) return;
+  if (x1.size() > static_cast<size_t>(kMaxPoints) || x1.size() != x2.size())
+    throw std::invalid_argument("refine_one_lambda: at most 8 point pairs, the same number in both images");
   Eigen::Matrix3d A = *M / (*M)(fr, fc);
   double lam = *lambda;
   const int fixed = static_cast<int>(fr * 3 + fc);
@@ -79,7 +88,7 @@ void refine_one_lambda(const Points2& x1, const Points2& x2, bool essential, int
   linearize(x1, x2, essential, A, lam, &r, &J);
   double cost = r.squaredNorm();
   for (int it = 0; it < iterations && cost > 0.0; ++it) {
-    Eigen::Matrix<double, Eigen::Dynamic, 9> Jf(J.rows(), 9);
+    ReducedJacobian Jf(J.rows(), 9);
     for (int k = 0, c = 0; k < 10; ++k)
       if (k != fixed) Jf.col(c++) = J.col(k);
     // Normal equations: a polishing step near a root, where their squared

@@ -29,7 +29,7 @@ bool eliminate_one_lambda(const Points2& x1, const Points2& x2, Eigen::Matrix<do
 
 // Gauss–Newton on the original constraints of a single-λ epipolar problem:
 // u2ᵀ M u1 = 0 for every correspondence, det M = 0 and, when `essential`,
-// 2 M Mᵀ M − trace(M Mᵀ) M = 0. The unknowns are λ and the eight entries of M
+// 2 M Mᵀ M − trace(M Mᵀ) M = 0, on at most 8 pairs. The unknowns are λ and the eight entries of M
 // other than its largest-magnitude one, which stays fixed: unlike M33 = 1 this
 // normalisation has no singular configuration. A step is kept only while it
 // lowers the residual, so a solution never gets worse; M and lambda are left
