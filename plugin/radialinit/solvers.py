@@ -5,8 +5,8 @@ coordinates for the F solvers, calibrated coordinates for the E solver — and
 returns a list of every real solution it finds, finite and unfiltered.
 
 :data:`SOLVERS` is the table of this build. The default build has the public
-solvers only; the benchmark-only variants (names ending in ``_std``, ``_seed``,
-``_tuned``, ``_small``, ``_unpolished``, ``_unscaled``, ``_chart33``, ``_chart32``) are compiled in with the CMake option
+solvers only; the benchmark-only variants (names ending in one of
+:data:`BENCHMARK_VARIANT_SUFFIXES`: ``_std``, ``_small``, ``_chart33``, ...) are compiled in with the CMake option
 ``RADIALINIT_BENCHMARK_VARIANTS=ON`` (:data:`VARIANTS_BUILD_HINT`), and
 :func:`require` fails with that hint when a script asks for one that is missing.
 """
@@ -61,9 +61,8 @@ class SolverSpec:
 
 SOLVERS: dict[str, SolverSpec] = {row[0]: SolverSpec(*row) for row in _core.SOLVER_TABLE}
 
-#: Name suffixes of the benchmark-only solver variants.
-BENCHMARK_VARIANT_SUFFIXES = ("_std", "_seed", "_tuned", "_small", "_unpolished", "_unscaled", "_chart33",
-                              "_chart32")
+#: Name suffixes of the benchmark-only solver variants (the C++ registry's list).
+BENCHMARK_VARIANT_SUFFIXES: tuple[str, ...] = tuple(_core.BENCHMARK_VARIANT_SUFFIXES)
 #: Whether this build has them (CMake option RADIALINIT_BENCHMARK_VARIANTS).
 BENCHMARK_VARIANTS_BUILT: bool = bool(getattr(_core, "BENCHMARK_VARIANTS", False))
 #: How to build them.

@@ -90,6 +90,9 @@ void bind_solvers(py::module_& m) {
   m.attr("SOLVER_TABLE") = names;
   // True in a build with -DRADIALINIT_BENCHMARK_VARIANTS=ON (the table then has the variants too).
   m.attr("BENCHMARK_VARIANTS") = benchmark_variants_built();
+  py::tuple suffixes(benchmark_variant_suffixes().size());
+  for (size_t i = 0; i < benchmark_variant_suffixes().size(); ++i) suffixes[i] = benchmark_variant_suffixes()[i];
+  m.attr("BENCHMARK_VARIANT_SUFFIXES") = suffixes;
 }
 
 }  // namespace radialinit

@@ -72,11 +72,15 @@ const std::vector<SolverInfo>& solver_table() {
 
 bool benchmark_variants_built() { return RADIALINIT_BENCHMARK_VARIANTS != 0; }
 
+const std::vector<std::string>& benchmark_variant_suffixes() {
+  static const std::vector<std::string> suffixes{"_std",       "_seed",     "_tuned",   "_small",
+                                                 "_unpolished", "_unscaled", "_chart33", "_chart32"};
+  return suffixes;
+}
+
 bool is_benchmark_variant(const std::string& name) {
-  for (const char* suffix : {"_std", "_seed", "_tuned", "_small", "_unpolished", "_unscaled", "_chart33", "_chart32"}) {
-    const std::string s(suffix);
+  for (const std::string& s : benchmark_variant_suffixes())
     if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) return true;
-  }
   return false;
 }
 

@@ -30,8 +30,9 @@ const SolverInfo& find_solver(const std::string& name);  // throws std::invalid_
 // Whether this build has the benchmark-only variants (CMake option
 // RADIALINIT_BENCHMARK_VARIANTS; solvers/variants.h).
 bool benchmark_variants_built();
-// Whether `name` is a benchmark-only variant's name (suffix _std, _seed, _tuned,
-// _small or _unpolished), built or not.
+// The name suffixes of the benchmark-only variants (_std, _seed, _tuned, ...),
+// and whether `name` ends in one of them, built or not.
+const std::vector<std::string>& benchmark_variant_suffixes();
 bool is_benchmark_variant(const std::string& name);
 
 }  // namespace radialinit
