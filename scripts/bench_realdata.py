@@ -41,6 +41,7 @@ import numpy as np
 import pycolmap
 
 from radialinit import pipeline, report
+from radialinit.final_model import model_rays
 from radialinit.database import open_database, quiet_colmap, reverify_pairs
 from radialinit.mapping import colmap_mapping, pipeline_options
 
@@ -116,7 +117,7 @@ def _measured(rec, gt: Path, true_cam, width, height, max_theta) -> dict:
     errs = report.pose_errors(rec, pycolmap.Reconstruction(str(gt)))
     row = {k: errs.get(k) for k in ("rotation_error_deg_median", "centre_error_rel_median")}
     cam = next(iter(rec.cameras.values()))
-    row.update(ray_errors(true_cam, lambda p: report.camera_rays(cam, p), width, height, max_theta))
+    row.update(ray_errors(true_cam, lambda p: model_rays(cam, p), width, height, max_theta))
     row["camera"] = f"{cam.model.name} " + ", ".join(f"{v:.4g}" for v in cam.params)
     return row
 

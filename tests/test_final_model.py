@@ -73,6 +73,28 @@ def test_an_unknown_model_name_lists_the_available_ones():
 # ------------------------------------------------------------- ray fit
 
 
+@pytest.mark.parametrize("model, params", [("SIMPLE_DIVISION", [300.0, 330.0, 250.0, -1.2]),
+                                           ("DIVISION", [300.0, 310.0, 330.0, 250.0, -1.2])])
+def test_the_rays_of_a_division_camera_are_its_closed_form_beyond_90_degrees(model, params):
+    """model_rays lifts (x, y, 1 + λ r²) with the camera's own focal lengths and
+    principal point; inside 90° that is COLMAP's unprojection, beyond it COLMAP
+    folds the ray back (z > 0) where the closed form goes on (z < 0)."""
+    cam = pycolmap.Camera.create_from_model_name(1, model, 300.0, 660, 500)
+    cam.params = params
+    r = np.linspace(0.0, 320.0, 33)
+    px = np.column_stack([330.0 + r * 0.8, 250.0 + r * 0.6])
+    rays = fm.model_rays(cam, px)
+    fx, fy = (params[0], params[0]) if model == "SIMPLE_DIVISION" else params[:2]
+    x, y = (px[:, 0] - 330.0) / fx, (px[:, 1] - 250.0) / fy
+    expected = np.column_stack([x, y, 1.0 + params[-1] * (x * x + y * y)])
+    expected /= np.linalg.norm(expected, axis=1, keepdims=True)
+    assert np.allclose(rays, expected, atol=1e-12)
+    inside = expected[:, 2] > 0.05
+    assert 4 < np.sum(~inside) and 10 < np.sum(inside)
+    colmap = np.asarray(cam.cam_ray_from_img(px[inside]), dtype=float)
+    assert np.allclose(rays[inside], colmap / np.linalg.norm(colmap, axis=1, keepdims=True), atol=1e-9)
+
+
 def test_the_ray_fit_reaches_beyond_90_degrees():
     # A 195° lens: the division camera's rays reach 97° at the image circle.
     src = _division(200.0, -0.5, 640, 640)

@@ -9,6 +9,7 @@ import pycolmap
 import pytest
 
 from radialinit import report
+from radialinit import final_model as fm
 
 
 def _synthetic(seed=0, num_frames=5):
@@ -114,7 +115,7 @@ def test_rays_of_a_kannala_brandt_camera_go_beyond_90_degrees():
                           params=[190.0, 190.0, 320.0, 360.0, -0.02, 0.01, 0.0, 0.0])
     theta = np.radians([30.0, 85.0, 95.0, 100.0])
     r = 190.0 * theta * (1 - 0.02 * theta ** 2 + 0.01 * theta ** 4)
-    rays = report.camera_rays(cam, np.column_stack([320.0 + r, np.full_like(r, 360.0)]))
+    rays = fm.model_rays(cam, np.column_stack([320.0 + r, np.full_like(r, 360.0)]))
     np.testing.assert_allclose(np.degrees(np.arccos(rays[:, 2])), [30.0, 85.0, 95.0, 100.0], atol=1e-6)
     assert np.all(rays[:, 1] == pytest.approx(0.0, abs=1e-12)) and np.all(rays[:, 0] > 0)
     assert report.ray_angle_errors_deg(cam, cam, np.array([[320.0 + r[-1], 360.0]]))[0] < 1e-6

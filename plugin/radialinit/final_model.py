@@ -119,9 +119,11 @@ def disc_pixels(camera, circle: dict | None = None, step_px: float = 4.0) -> np.
 
 
 def division_rays(camera, pixels) -> np.ndarray:
-    """Unit rays of a ``SIMPLE_DIVISION`` camera in closed form, valid beyond 90°."""
-    f, cx, cy, k = camera.params
-    rays = division.lift((np.asarray(pixels, dtype=float) - [cx, cy]) / f, k)
+    """Unit rays of a ``SIMPLE_DIVISION`` or ``DIVISION`` camera in closed form,
+    valid beyond 90°."""
+    p = camera.params
+    f = (p[0], p[0]) if camera.model.name == "SIMPLE_DIVISION" else (p[0], p[1])
+    rays = division.lift((np.asarray(pixels, dtype=float) - [p[-3], p[-2]]) / f, p[-1])
     return rays / np.linalg.norm(rays, axis=1, keepdims=True)
 
 
@@ -149,14 +151,17 @@ def kb_rays(camera, pixels) -> np.ndarray:
 
 
 def model_rays(camera, pixels) -> np.ndarray:
-    """Unit rays of any camera: closed form for the division models, the
-    identity of :func:`kb_rays` for Kannala–Brandt, pycolmap otherwise."""
-    if camera.model.name == "SIMPLE_DIVISION":
+    """Unit viewing rays of pixels of any camera: closed form for the division
+    models, the identity of :func:`kb_rays` for Kannala–Brandt (both valid
+    beyond 90°, where COLMAP's own unprojection folds the rays back), pycolmap
+    otherwise; NaN where the camera has no ray."""
+    if camera.model.name in ("SIMPLE_DIVISION", "DIVISION"):
         return division_rays(camera, pixels)
     if camera.model.name in KANNALA_BRANDT:
         return kb_rays(camera, pixels)
     rays = np.asarray(camera.cam_ray_from_img(np.asarray(pixels, dtype=float)), dtype=float)
-    return rays / np.linalg.norm(rays, axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return rays / np.linalg.norm(rays, axis=1, keepdims=True)
 
 
 def _angles_deg(a, b) -> np.ndarray:

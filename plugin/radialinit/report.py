@@ -25,6 +25,8 @@ from pathlib import Path
 import numpy as np
 import pycolmap
 
+from radialinit.final_model import model_rays
+
 __all__ = [
     "reconstruction_stats",
     "camera_dict",
@@ -154,30 +156,10 @@ def image_circle_grid(width: int, height: int, step_px: float = 8.0, principal_p
     return p[np.hypot(p[:, 0] - cx, p[:, 1] - cy) <= radius]
 
 
-def camera_rays(camera, pixels) -> np.ndarray:
-    """Unit viewing rays of pixels, valid beyond 90° for the division models
-    (closed form) and the Kannala–Brandt ones (:func:`radialinit.final_model.kb_rays`):
-    COLMAP's own unprojection folds those rays back."""
-    from radialinit.final_model import KANNALA_BRANDT, kb_rays
-
-    pixels = np.asarray(pixels, dtype=float)
-    if camera.model.name in KANNALA_BRANDT:
-        return kb_rays(camera, pixels)
-    if camera.model.name in ("SIMPLE_DIVISION", "DIVISION"):
-        p = camera.params
-        fx, fy = (p[0], p[0]) if camera.model.name == "SIMPLE_DIVISION" else (p[0], p[1])
-        x, y = (pixels[:, 0] - p[-3]) / fx, (pixels[:, 1] - p[-2]) / fy
-        rays = np.column_stack([x, y, 1.0 + p[-1] * (x * x + y * y)])
-    else:
-        rays = np.asarray(camera.cam_ray_from_img(pixels), dtype=float)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return rays / np.linalg.norm(rays, axis=1, keepdims=True)
-
-
 def ray_angle_errors_deg(camera_est, camera_true, pixels) -> np.ndarray:
     """Angle between the estimated and true viewing rays of each pixel.
     A pixel the estimated model cannot unproject counts as 90°."""
-    a, b = camera_rays(camera_est, pixels), camera_rays(camera_true, pixels)
+    a, b = model_rays(camera_est, pixels), model_rays(camera_true, pixels)
     with np.errstate(invalid="ignore"):
         ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b)))
     return np.where(np.isfinite(ang), ang, 90.0)
@@ -189,7 +171,7 @@ def true_pixels(camera_true, step_px: float = 8.0, center=None, radius: float | 
     ``MAX_TRUE_THETA_DEG`` off the axis, and projecting back onto themselves."""
     pp = center if center is not None else (camera_true.principal_point_x, camera_true.principal_point_y)
     px = image_circle_grid(camera_true.width, camera_true.height, step_px, pp, radius)
-    rays = camera_rays(camera_true, px)
+    rays = model_rays(camera_true, px)
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(rays).all(axis=1) & (rays[:, 2] >= np.cos(np.radians(MAX_TRUE_THETA_DEG)))
         back = np.asarray(camera_true.img_from_cam(np.where(ok[:, None], rays, [0.0, 0.0, 1.0])), dtype=float)
@@ -353,8 +335,6 @@ def radial_profile(camera, num: int = 200) -> tuple[np.ndarray, np.ndarray]:
     through its principal point, from 0 to the farthest image corner, where
     the model is defined (:func:`radialinit.final_model.model_rays`; pixels
     whose ray does not project back onto them are left out)."""
-    from radialinit.final_model import model_rays
-
     cx, cy = camera.principal_point_x, camera.principal_point_y
     r_max = max(np.hypot(x - cx, y - cy) for x in (0, camera.width) for y in (0, camera.height))
     r = np.linspace(0.0, r_max, num)
