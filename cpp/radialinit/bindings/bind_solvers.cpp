@@ -2,7 +2,10 @@
 // benchmarking many instances without Python overhead.
 #include <pybind11/stl.h>
 
+#include <chrono>
+
 #include "radialinit/bindings/convert.h"
+#include "radialinit/poly/phase_times.h"
 #include "radialinit/solvers/registry.h"
 
 namespace radialinit {
@@ -72,9 +75,32 @@ py::tuple solve_batch(const SolverInfo& s, const DoubleArray& x1s, const DoubleA
   return py::make_tuple(counts, mats, lams);
 }
 
+// solve_batch with the phases of the Gröbner solvers timed (poly/phase_times.h):
+// {phase: seconds summed over the batch, "total": the batch's seconds}.
+py::dict phase_profile(const std::string& name, const DoubleArray& x1s, const DoubleArray& x2s) {
+  const SolverInfo& s = find_solver(name);
+  poly::PhaseTimes times;
+  struct Collecting {  // on this thread, until the batch ends or throws
+    explicit Collecting(poly::PhaseTimes* t) { poly::collecting_phase_times() = t; }
+    ~Collecting() { poly::collecting_phase_times() = nullptr; }
+  };
+  const auto start = std::chrono::steady_clock::now();
+  {
+    const Collecting collecting(&times);
+    solve_batch(s, x1s, x2s);
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  py::dict out;
+  for (int k = 0; k < static_cast<int>(poly::Phase::kCount); ++k) out[poly::kPhaseNames[k]] = times.seconds[k];
+  out["total"] = total;
+  return out;
+}
+
 }  // namespace
 
 void bind_solvers(py::module_& m) {
+  m.def("phase_profile", &phase_profile, py::arg("name"), py::arg("x1s"), py::arg("x2s"),
+        "Seconds per phase of a Gröbner solver over a batch (scripts/bench_phases.py).");
   py::list names;
   for (const SolverInfo& s : solver_table()) {
     const SolverInfo* sp = &s;

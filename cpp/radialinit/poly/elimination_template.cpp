@@ -1,5 +1,6 @@
 #include "radialinit/poly/elimination_template.h"
 
+#include "radialinit/poly/phase_times.h"
 #include "radialinit/poly/real_eigenpairs.h"
 
 #include <algorithm>
@@ -198,10 +199,17 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
     throw std::invalid_argument("TemplateSolver: wrong number of equations");
   static thread_local RowMatrix C;
   static thread_local Elimination work;
-  fill(eqs, &C);
+  {
+    const PhaseScope phase(Phase::kFill);
+    fill(eqs, &C);
+  }
   const int ne = t_.num_e, nr = t_.num_r, np = t_.num_p, dim = t_.dim, k = ne + nr;
-  index_columns(t_, term_offset_, C, k, &work);
-  if (!eliminate_columns(&C, k, &work)) return false;
+  {
+    const PhaseScope phase(Phase::kLU);
+    index_columns(t_, term_offset_, C, k, &work);
+    if (!eliminate_columns(&C, k, &work)) return false;
+  }
+  const PhaseScope phase(Phase::kBasis);
 
   // Eq 8: X_R = TR X_P, U_R2 and C_R2 gathered from the R pivot rows.
   Eigen::MatrixXd UR(nr, nr), TR(nr, np);
@@ -251,7 +259,9 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
 bool TemplateSolver::roots(const std::vector<Polynomial>& eqs, Roots* roots) const {
   Eigen::MatrixXd M;
   roots->values.clear();
-  if (!action_matrix(eqs, &M, &roots->S) || !roots->eigen.compute(M)) return false;
+  if (!action_matrix(eqs, &M, &roots->S)) return false;
+  const PhaseScope phase(Phase::kEigenvalues);
+  if (!roots->eigen.compute(M)) return false;
   const Eigen::VectorXcd& values = roots->eigen.eigenvalues();
   for (int i = 0; i < t_.dim; ++i) {
     const std::complex<double> ev = values(i);
@@ -265,6 +275,7 @@ bool TemplateSolver::roots(const std::vector<Polynomial>& eqs, Roots* roots) con
 }
 
 bool TemplateSolver::solution_at(const Roots& roots, double value, Eigen::VectorXd* x) const {
+  const PhaseScope phase(Phase::kRootRecovery);
   const Eigen::VectorXd v = roots.eigen.eigenvector(value);
   Eigen::Index big;
   v.cwiseAbs().maxCoeff(&big);

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "radialinit/poly/elimination_template.h"
+#include "radialinit/poly/phase_times.h"
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/one_lambda_epipolar.h"
 #include "radialinit/solvers/solution_set.h"
@@ -30,6 +31,8 @@ namespace radialinit {
 namespace {
 
 using poly::MonomialSpace;
+using poly::Phase;
+using poly::PhaseScope;
 using poly::Polynomial;
 
 const MonomialSpace& space() {
@@ -281,10 +284,16 @@ void add_root(Eigen::Matrix3d E, double lambda, const ImageFrame& frame, const P
 void solve_e32(const poly::TemplateSolver& solver, const Eigen::Matrix<double, 6, 9>& G_frame, bool reflect,
                const ImageFrame& frame,
                const Points2& x1, const Points2& x2, bool polish, RadialSolutions* out) {
-  const std::vector<Polynomial> g = g_polynomials_e32(reflect ? reflect_first(G_frame) : G_frame);
+  std::vector<Polynomial> g, eqs;
+  {
+    const PhaseScope phase(Phase::kReducedSystem);
+    g = g_polynomials_e32(reflect ? reflect_first(G_frame) : G_frame);
+    eqs = reduced_system_e32(g);
+  }
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
-  solver.solve(reduced_system_e32(g), &xs);
+  solver.solve(eqs, &xs);
+  const PhaseScope phase(Phase::kPolish);
   for (const Eigen::VectorXd& x : xs) {
     Eigen::Matrix3d E;
     E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
@@ -301,9 +310,13 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
   out->clear();
   Eigen::Matrix<double, 6, 9> G;
   ImageFrame frame;
-  if (!eliminate_one_lambda<6>(x1, x2, &G, &frame)) return 0;
+  {
+    const PhaseScope phase(Phase::kElimination);
+    if (!eliminate_one_lambda<6>(x1, x2, &G, &frame)) return 0;
+  }
   Charts charts{choice, kE32Frame, 0, kE32Frame};
   if (choice != ChartChoice::kE33) {
+    const PhaseScope phase(Phase::kChartRule);
     const Charts picked = pick_charts(x1, x2);
     charts = choice == ChartChoice::kBest ? picked : Charts{choice, picked.fit_frame, 0, picked.fit_frame};
   }
@@ -314,10 +327,16 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
       solve_e32(e32_small_solver(), G, charts.other_frame == kE31Frame, frame, x1, x2, polish, out);
     if (charts.choice == ChartChoice::kE32) return static_cast<int>(out->size());
   }
-  const std::vector<Polynomial> g = g_polynomials(G);
+  std::vector<Polynomial> g, eqs;
+  {
+    const PhaseScope phase(Phase::kReducedSystem);
+    g = g_polynomials(G);
+    eqs = reduced_system(g);
+  }
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
-  solver.solve(reduced_system(g), &xs);
+  solver.solve(eqs, &xs);
+  const PhaseScope phase(Phase::kPolish);
   for (const Eigen::VectorXd& x : xs) {
     // Eq 19: back-substitution of the eliminated entries.
     Eigen::Matrix3d E;

@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 
 #include "radialinit/poly/elimination_template.h"
+#include "radialinit/poly/phase_times.h"
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/coordinate_scale.h"
 #include "radialinit/solvers/image_frame.h"
@@ -32,6 +33,8 @@ namespace radialinit {
 namespace {
 
 using poly::MonomialSpace;
+using poly::Phase;
+using poly::PhaseScope;
 using poly::Polynomial;
 
 // The two charts: F33 = 1 with x = (F31, F32, λ1, λ2), and F32 = 1 with
@@ -183,11 +186,16 @@ bool eliminate_for_f32(const Points2& y1, const Points2& y2, const Eigen::Matrix
 void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const Eigen::Matrix<double, 9, 7>& G,
                     const ImageFrame& frame, const CoordinateScale& scale, const Points2& x1, const Points2& x2,
                     RadialSolutions* out) {
-  const std::vector<Polynomial> g = g_polynomials(chart, G);
+  std::vector<Polynomial> g, eqs;
+  {
+    const PhaseScope phase(Phase::kReducedSystem);
+    g = g_polynomials(chart, G);
+    eqs = reduced_system(chart, g);
+  }
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
-  const std::vector<Polynomial> eqs = reduced_system(chart, g);
   solver.solve(eqs, &xs);
+  const PhaseScope phase(Phase::kPolish);
   const poly::NewtonPolisher newton(eqs);
   for (Eigen::VectorXd& x : xs) {
     newton.polish(x.data(), 4);
@@ -217,15 +225,23 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
   Eigen::Matrix<double, 9, 7> G;
   ImageFrame frame;
   // The block holds F31λ2 but not F32λ2: the first image's quarter turn matters.
-  if (!eliminate_in_best_frame<9, 16>(y1, y2, epipolar_row, TurnedImage::kFirst, &G, &frame)) return 0;
+  {
+    const PhaseScope phase(Phase::kElimination);
+    if (!eliminate_in_best_frame<9, 16>(y1, y2, epipolar_row, TurnedImage::kFirst, &G, &frame)) return 0;
+  }
   if (choice == ChartChoice::kF33) {
     solve_in_chart(chart_f33(), f33_solver, G, frame, scale, x1, x2, out);
     return static_cast<int>(out->size());
   }
-  const DistortionFree d = undistorted_f(y1, y2);
-  const Eigen::Vector3d row3 = row3_in(d.F, frame);
-  const bool both = d.sigma7_ratio < kNearDegenerate;
-  const bool f32_first = !both && row3(2) < kChart32Below * row3.head<2>().maxCoeff();
+  DistortionFree d;
+  bool both, f32_first;
+  {
+    const PhaseScope phase(Phase::kChartRule);
+    d = undistorted_f(y1, y2);
+    const Eigen::Vector3d row3 = row3_in(d.F, frame);
+    both = d.sigma7_ratio < kNearDegenerate;
+    f32_first = !both && row3(2) < kChart32Below * row3.head<2>().maxCoeff();
+  }
   // The chosen chart, then the other one if `both` or if the first gave nothing.
   for (int k = 0; k < 2 && (k == 0 || both || out->empty()); ++k) {
     if ((k == 0) != f32_first) {
@@ -234,7 +250,12 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
     }
     ImageFrame frame32;
     Eigen::Matrix<double, 9, 7> G32;
-    if (eliminate_for_f32(y1, y2, d.F, &frame32, &G32)) solve_in_chart(chart_f32(), f32_solver, G32, frame32, scale, x1, x2, out);
+    bool eliminated;
+    {
+      const PhaseScope phase(Phase::kElimination);
+      eliminated = eliminate_for_f32(y1, y2, d.F, &frame32, &G32);
+    }
+    if (eliminated) solve_in_chart(chart_f32(), f32_solver, G32, frame32, scale, x1, x2, out);
   }
   return static_cast<int>(out->size());
 }

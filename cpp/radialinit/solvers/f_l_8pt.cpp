@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "radialinit/poly/elimination_template.h"
+#include "radialinit/poly/phase_times.h"
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/solvers/coordinate_scale.h"
 #include "radialinit/solvers/one_lambda_epipolar.h"
@@ -27,6 +28,8 @@ namespace radialinit {
 namespace {
 
 using poly::MonomialSpace;
+using poly::Phase;
+using poly::PhaseScope;
 using poly::Polynomial;
 
 // The two charts: F33 = 1 with x = (F31, F32, λ), and F32 = 1 with
@@ -165,20 +168,36 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
   const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
   Eigen::Matrix<double, 8, 7> G;
   ImageFrame frame;
-  if (!eliminate_one_lambda<8>(y1, y2, &G, &frame)) return 0;
-  const Eigen::Vector3d row3 = undistorted_row3(G).cwiseAbs();
-  const bool second =
-      choice == ChartChoice::kF32 || (choice == ChartChoice::kBest && row3(2) < row3.head<2>().maxCoeff());
-  const bool reflect = second && row3(0) > row3(1);
+  {
+    const PhaseScope phase(Phase::kElimination);
+    if (!eliminate_one_lambda<8>(y1, y2, &G, &frame)) return 0;
+  }
+  bool second, reflect;
+  {
+    const PhaseScope phase(Phase::kChartRule);
+    const Eigen::Vector3d row3 = undistorted_row3(G).cwiseAbs();
+    second = choice == ChartChoice::kF32 || (choice == ChartChoice::kBest && row3(2) < row3.head<2>().maxCoeff());
+    reflect = second && row3(0) > row3(1);
+  }
   const Chart& chart = second ? chart_f32() : chart_f33();
   const Eigen::Matrix<double, 8, 7> Gc = reflect ? reflect_first(G) : G;
-  const std::vector<Polynomial> g = g_polynomials(chart, Gc);
+  std::vector<Polynomial> eqs;
+  {
+    const PhaseScope phase(Phase::kReducedSystem);
+    eqs = reduced_system(chart, g_polynomials(chart, Gc));
+  }
   const poly::TemplateSolver& solver = second ? f32_solver() : f33_solver;
   static thread_local poly::TemplateSolver::Roots roots;
-  if (!solver.roots(reduced_system(chart, g), &roots)) return 0;
+  if (!solver.roots(eqs, &roots)) return 0;
   Eigen::VectorXd x(3);
   for (const double root : roots.values) {
-    if (!unknowns_at(chart, Gc, root, x.data()) && !solver.solution_at(roots, root, &x)) continue;
+    bool linear;
+    {
+      const PhaseScope phase(Phase::kRootRecovery);
+      linear = unknowns_at(chart, Gc, root, x.data());
+    }
+    if (!linear && !solver.solution_at(roots, root, &x)) continue;
+    const PhaseScope phase(Phase::kPolish);
     Eigen::Matrix3d F = chart_matrix(chart, Gc, x.data());
     if (reflect) F.col(0).swap(F.col(1));
     F = frame.undo(F);
