@@ -244,7 +244,9 @@ Charts pick_charts(const Points2& x1, const Points2& x2) {
   const double fit = translation_fit(x1, x2, &t, &lambda);
   const int by_fit = larger_lateral(-t(1), t(0));
   Eigen::Matrix3d E;
-  if (motion_from_translation(x1, x2, t, lambda, &E)) {
+  // Newton from the fit's λ, else from λ = 0: the fit reads λ from λ t1, λ t2,
+  // which a forward motion makes small.
+  if (motion_from_translation(x1, x2, t, lambda, &E) || motion_from_translation(x1, x2, t, 0.0, &E)) {
     const double lateral = std::max(std::abs(E(2, 0)), std::abs(E(2, 1)));
     const int by_motion = larger_lateral(E(2, 0), E(2, 1));
     const int other = by_motion == by_fit ? 0 : by_fit;
