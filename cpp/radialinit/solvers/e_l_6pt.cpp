@@ -35,34 +35,66 @@ using poly::Phase;
 using poly::PhaseScope;
 using poly::Polynomial;
 
-const MonomialSpace& space() {
-  static const MonomialSpace s(4, 6);
-  return s;
+// A chart of E, x its four unknowns (λ last). `g_monomials`: the exponents in x
+// of the 9 trailing monomials [E23λ, E23, E31λ, E32λ, E33λ², E31, E32, E33λ,
+// E33] of the epipolar monomial vector (one_lambda_epipolar.h), the support of
+// every g_i; the leading six are E11, E12, E21, E22, E13λ, E13 (eq 18), so that
+// E11, E12, E13, E21, E22 = −g1, −g2, −g6, −g3, −g4 (eq 19). `own`: where
+// E23, E31, E32, E33 are in x (-1: the entry fixed to 1).
+struct Chart {
+  MonomialSpace space;
+  int own[4];
+  std::vector<int> g_index;  // the g_monomials' positions in `space`
+};
+
+Chart make_chart(int max_degree, const int (&g_monomials)[9][4], const int (&own)[4]) {
+  Chart c{MonomialSpace(4, max_degree), {own[0], own[1], own[2], own[3]}, {}};
+  for (const auto& m : g_monomials) c.g_index.push_back(c.space.index(m));
+  return c;
 }
 
-// Exponents of the 9 trailing monomials [E23λ, E23, E31λ, E32λ, λ², E31, E32, λ, 1]
-// of the epipolar monomial vector (one_lambda_epipolar.h), the support of every
-// g_i; the leading six are E11, E12, E21, E22, E13λ, E13 (eq 18).
-constexpr int kGMonomials[9][4] = {{1, 0, 0, 1}, {1, 0, 0, 0}, {0, 1, 0, 1}, {0, 0, 1, 1}, {0, 0, 0, 2},
-                                   {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}};
+// E33 = 1 (e_l_6pt.py): x = (E23, E31, E32, λ), trailing monomials
+// [E23λ, E23, E31λ, E32λ, λ², E31, E32, λ, 1].
+const Chart& chart_e33() {
+  static const Chart c = make_chart(6,
+                                    {{1, 0, 0, 1}, {1, 0, 0, 0}, {0, 1, 0, 1}, {0, 0, 1, 1}, {0, 0, 0, 2},
+                                     {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}},
+                                    {0, 1, 2, -1});
+  return c;
+}
 
-std::vector<Polynomial> g_polynomials(const Eigen::Matrix<double, 6, 9>& G) {
-  static const std::vector<int> index = [] {
-    std::vector<int> v;
-    for (const auto& m : kGMonomials) v.push_back(space().index(m));
-    return v;
-  }();
-  std::vector<Polynomial> g(6, Polynomial(space()));
+// E32 = 1 (e_l_6pt_e32.py): x = (E23, E31, E33, λ), trailing monomials
+// [E23λ, E23, E31λ, λ, E33λ², E31, 1, E33λ, E33].
+const Chart& chart_e32() {
+  static const Chart c = make_chart(9,
+                                    {{1, 0, 0, 1}, {1, 0, 0, 0}, {0, 1, 0, 1}, {0, 0, 0, 1}, {0, 0, 1, 2},
+                                     {0, 1, 0, 0}, {0, 0, 0, 0}, {0, 0, 1, 1}, {0, 0, 1, 0}},
+                                    {0, 1, -1, 2});
+  return c;
+}
+
+std::vector<Polynomial> g_polynomials(const Chart& chart, const Eigen::Matrix<double, 6, 9>& G) {
+  std::vector<Polynomial> g(6, Polynomial(chart.space));
   for (int i = 0; i < 6; ++i)
-    for (int k = 0; k < 9; ++k) g[i][index[k]] = G(i, k);
+    for (int k = 0; k < 9; ++k) g[i][chart.g_index[k]] = G(i, k);
   return g;
 }
 
-// E of eq 23 (row-major), in our convention.
-std::vector<Polynomial> essential_matrix(const std::vector<Polynomial>& g) {
-  const MonomialSpace& s = space();
-  return {-g[0], -g[1], -g[5], -g[2], -g[3], Polynomial::variable(s, 0),
-          Polynomial::variable(s, 1), Polynomial::variable(s, 2), Polynomial::constant(s, 1.0)};
+// E of the chart (eq 23 for E33 = 1), row-major.
+std::vector<Polynomial> essential_matrix(const Chart& chart, const std::vector<Polynomial>& g) {
+  std::vector<Polynomial> E = {-g[0], -g[1], -g[5], -g[2], -g[3]};
+  for (const int v : chart.own)
+    E.push_back(v < 0 ? Polynomial::constant(chart.space, 1.0) : Polynomial::variable(chart.space, v));
+  return E;
+}
+
+// E of the chart at its root x.
+Eigen::Matrix3d essential_at(const Chart& chart, const std::vector<Polynomial>& g, const double* x) {
+  Eigen::Matrix3d E;
+  E << -g[0].evaluate(x), -g[1].evaluate(x), -g[5].evaluate(x), -g[2].evaluate(x), -g[3].evaluate(x), 0.0, 0.0,
+      0.0, 0.0;
+  for (int k = 0; k < 4; ++k) E((5 + k) / 3, (5 + k) % 3) = chart.own[k] < 0 ? 1.0 : x[chart.own[k]];
+  return E;
 }
 
 // Eqs 20-22 for E (row-major, entries of either chart) and λ: the epipolar
@@ -84,8 +116,8 @@ std::vector<Polynomial> essential_system(const std::vector<Polynomial>& E, const
   return out;
 }
 
-std::vector<Polynomial> reduced_system(const std::vector<Polynomial>& g) {
-  return essential_system(essential_matrix(g), Polynomial::variable(space(), 3), g[4]);
+std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Polynomial>& g) {
+  return essential_system(essential_matrix(chart, g), Polynomial::variable(chart.space, 3), g[4]);
 }
 
 // The problem's number of solutions (seed §4.2.1), the most one call returns.
@@ -93,34 +125,6 @@ constexpr std::size_t kMaxSolutions = 52;
 
 // Polishing iterations (Gauss-Newton on the original constraints) per solution.
 constexpr int kPolishIterations = 3;
-
-// ---- The chart E32 = 1 (e_l_6pt_e32.py): x = (E23, E31, E33, λ). ----
-
-const MonomialSpace& space_e32() {
-  static const MonomialSpace s(4, 9);
-  return s;
-}
-
-// The 9 trailing monomials [E23λ, E23, E31λ, E32λ, E33λ², E31, E32, E33λ, E33]
-// with E32 = 1, in x = (E23, E31, E33, λ).
-constexpr int kGMonomialsE32[9][4] = {{1, 0, 0, 1}, {1, 0, 0, 0}, {0, 1, 0, 1}, {0, 0, 0, 1}, {0, 0, 1, 2},
-                                      {0, 1, 0, 0}, {0, 0, 0, 0}, {0, 0, 1, 1}, {0, 0, 1, 0}};
-
-std::vector<Polynomial> g_polynomials_e32(const Eigen::Matrix<double, 6, 9>& G) {
-  std::vector<Polynomial> g(6, Polynomial(space_e32()));
-  for (int i = 0; i < 6; ++i)
-    for (int k = 0; k < 9; ++k) g[i][space_e32().index(kGMonomialsE32[k])] = G(i, k);
-  return g;
-}
-
-// Eqs 20-22 with E = [[-g1, -g2, -g6], [-g3, -g4, E23], [E31, 1, E33]].
-std::vector<Polynomial> reduced_system_e32(const std::vector<Polynomial>& g) {
-  const MonomialSpace& s = space_e32();
-  const std::vector<Polynomial> E = {-g[0], -g[1], -g[5], -g[2], -g[3], Polynomial::variable(s, 0),
-                                     Polynomial::variable(s, 1), Polynomial::constant(s, 1.0),
-                                     Polynomial::variable(s, 2)};
-  return essential_system(E, Polynomial::variable(s, 3), g[4]);
-}
 
 // G of the frame with the first image's x and y exchanged (a reflection, which
 // keeps the division model): E11 ↔ E12, E21 ↔ E22, E31 ↔ E32, so that the
@@ -258,17 +262,17 @@ Charts pick_charts(const Points2& x1, const Points2& x2) {
 }
 
 const poly::TemplateSolver& e33_solver() {
-  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), space());
+  static const poly::TemplateSolver solver(templates::e_l_6pt::data(), chart_e33().space);
   return solver;
 }
 
 const poly::TemplateSolver& e32_solver() {
-  static const poly::TemplateSolver solver(templates::e_l_6pt_e32::data(), space_e32());
+  static const poly::TemplateSolver solver(templates::e_l_6pt_e32::data(), chart_e32().space);
   return solver;
 }
 
 const poly::TemplateSolver& e32_small_solver() {
-  static const poly::TemplateSolver solver(templates::e_l_6pt_e32_small::data(), space_e32());
+  static const poly::TemplateSolver solver(templates::e_l_6pt_e32_small::data(), chart_e32().space);
   return solver;
 }
 
@@ -282,24 +286,23 @@ void add_root(Eigen::Matrix3d E, double lambda, const ImageFrame& frame, const P
   append_new({canonical_matrix(E), lambda, lambda}, x1, x2, kMaxSolutions, out);
 }
 
-// The chart E32 = 1 (E31 = 1 when `reflect`) on the elimination G in `frame`.
-void solve_e32(const poly::TemplateSolver& solver, const Eigen::Matrix<double, 6, 9>& G_frame, bool reflect,
-               const ImageFrame& frame,
-               const Points2& x1, const Points2& x2, bool polish, RadialSolutions* out) {
+// The chart's solutions on the elimination G in `frame` (for E32 = 1, with the
+// first image reflected when `reflect`: E31 = 1), added to *out.
+void solve_chart(const poly::TemplateSolver& solver, const Chart& chart, const Eigen::Matrix<double, 6, 9>& G,
+                 bool reflect, const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
+                 RadialSolutions* out) {
   std::vector<Polynomial> g, eqs;
   {
     const PhaseScope phase(Phase::kReducedSystem);
-    g = g_polynomials_e32(reflect ? reflect_first(G_frame) : G_frame);
-    eqs = reduced_system_e32(g);
+    g = g_polynomials(chart, reflect ? reflect_first(G) : G);
+    eqs = reduced_system(chart, g);
   }
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
   solver.solve(eqs, &xs);
   const PhaseScope phase(Phase::kPolish);
   for (const Eigen::VectorXd& x : xs) {
-    Eigen::Matrix3d E;
-    E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
-        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), x(0), x(1), 1.0, x(2);
+    Eigen::Matrix3d E = essential_at(chart, g, x.data());
     if (reflect) E.col(0).swap(E.col(1));
     add_root(E, x(3), frame, x1, x2, polish, out);
   }
@@ -324,28 +327,12 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
   }
   if (charts.choice != ChartChoice::kE33) {
     const poly::TemplateSolver& e32 = charts.choice == ChartChoice::kE32 ? solver32 : e32_small_solver();
-    solve_e32(e32, G, charts.frame == kE31Frame, frame, x1, x2, polish, out);
+    solve_chart(e32, chart_e32(), G, charts.frame == kE31Frame, frame, x1, x2, polish, out);
     if (charts.other_frame != 0)
-      solve_e32(e32_small_solver(), G, charts.other_frame == kE31Frame, frame, x1, x2, polish, out);
+      solve_chart(e32_small_solver(), chart_e32(), G, charts.other_frame == kE31Frame, frame, x1, x2, polish, out);
     if (charts.choice == ChartChoice::kE32) return static_cast<int>(out->size());
   }
-  std::vector<Polynomial> g, eqs;
-  {
-    const PhaseScope phase(Phase::kReducedSystem);
-    g = g_polynomials(G);
-    eqs = reduced_system(g);
-  }
-  static thread_local std::vector<Eigen::VectorXd> xs;
-  xs.clear();
-  solver.solve(eqs, &xs);
-  const PhaseScope phase(Phase::kPolish);
-  for (const Eigen::VectorXd& x : xs) {
-    // Eq 19: back-substitution of the eliminated entries.
-    Eigen::Matrix3d E;
-    E << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
-        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), x(0), x(1), x(2), 1.0;
-    add_root(E, x(3), frame, x1, x2, polish, out);
-  }
+  solve_chart(solver, chart_e33(), G, false, frame, x1, x2, polish, out);
   return static_cast<int>(out->size());
 }
 
@@ -362,17 +349,17 @@ int e_l_6pt_unpolished(const Points2& x1, const Points2& x2, RadialSolutions* ou
 }
 
 int e_l_6pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt_std::data(), space());
+  static const poly::TemplateSolver solver(templates::e_l_6pt_std::data(), chart_e33().space);
   return solve_with(solver, ChartChoice::kBest, x1, x2, true, out);
 }
 
 int e_l_6pt_tuned(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt_tuned::data(), space());
+  static const poly::TemplateSolver solver(templates::e_l_6pt_tuned::data(), chart_e33().space);
   return solve_with(solver, ChartChoice::kBest, x1, x2, true, out);
 }
 
 int e_l_6pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::e_l_6pt_seed::data(), space());
+  static const poly::TemplateSolver solver(templates::e_l_6pt_seed::data(), chart_e33().space);
   return solve_with(solver, ChartChoice::kBest, x1, x2, true, out);
 }
 
