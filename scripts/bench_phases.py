@@ -30,8 +30,7 @@ from radialinit import _core, solvers
 from bench_solvers import instances  # the same instances as the solver table
 
 DEFAULT_SOLVERS = "f_l1l2_9pt,e_l_6pt,f_l_8pt"
-PHASES = ("elimination", "chart_rule", "reduced_system", "fill", "lu", "basis", "eigenvalues",
-          "root_recovery", "polish")
+PHASES: tuple[str, ...] = tuple(_core.PHASE_NAMES)
 LABELS = {
     "elimination": "epipolar Gauss–Jordan + frame choice",
     "chart_rule": "chart rule",

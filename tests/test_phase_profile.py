@@ -15,6 +15,7 @@ PHASES = ("elimination", "chart_rule", "reduced_system", "fill", "lu", "basis", 
 def test_every_phase_of_a_groebner_solver_is_timed_within_the_total(name, points, calibrated):
     x1, x2, _ = synthetic.minimal_instances(points, 20, calibrated=calibrated, seed=3)
     seconds = _core.phase_profile(name, x1, x2)
+    assert _core.PHASE_NAMES == PHASES
     assert set(seconds) == {*PHASES, "total"}
     for phase in ("elimination", "reduced_system", "fill", "lu", "basis", "eigenvalues", "polish"):
         assert seconds[phase] > 0.0, phase

@@ -101,6 +101,9 @@ py::dict phase_profile(const std::string& name, const DoubleArray& x1s, const Do
 void bind_solvers(py::module_& m) {
   m.def("phase_profile", &phase_profile, py::arg("name"), py::arg("x1s"), py::arg("x2s"),
         "Seconds per phase of a Gröbner solver over a batch (scripts/bench_phases.py).");
+  py::tuple phases(static_cast<int>(poly::Phase::kCount));
+  for (int k = 0; k < static_cast<int>(poly::Phase::kCount); ++k) phases[k] = poly::kPhaseNames[k];
+  m.attr("PHASE_NAMES") = phases;  // phase_profile's keys, in order, "total" aside
   py::list names;
   for (const SolverInfo& s : solver_table()) {
     const SolverInfo* sp = &s;
