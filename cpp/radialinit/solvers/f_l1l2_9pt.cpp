@@ -181,8 +181,11 @@ bool eliminate_for_f32(const Points2& y1, const Points2& y2, const Eigen::Matrix
   return best >= 0.0;
 }
 
+// The problem's number of solutions (seed §4.1), the most one call returns.
+constexpr std::size_t kMaxSolutions = 24;
+
 // The solutions of the chart's system for G in `frame`, appended to *out
-// (those not in it already, at most 24 in all: solution_set.h).
+// (those not in it already, at most kMaxSolutions in all: solution_set.h).
 void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const Eigen::Matrix<double, 9, 7>& G,
                     const ImageFrame& frame, const CoordinateScale& scale, const Points2& x1, const Points2& x2,
                     RadialSolutions* out) {
@@ -209,7 +212,7 @@ void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, cons
     const double l1 = scale.lambda(x(2)), l2 = scale.lambda(x(3));
     if (!F.allFinite() || !std::isfinite(l1) || !std::isfinite(l2)) continue;
     const RadialSolution sol{canonical_matrix(F), frame.swap ? l2 : l1, frame.swap ? l1 : l2};
-    append_new(sol, x1, x2, 24, out);
+    append_new(sol, x1, x2, kMaxSolutions, out);
   }
 }
 
