@@ -10,6 +10,7 @@ function(radialinit_test name)
 endfunction()
 
 radialinit_test(test_core)              # every public solver, the estimators, the error paths
+radialinit_test(test_polynomial)        # the Newton polisher of the Gröbner solvers
 if(RADIALINIT_BENCHMARK_VARIANTS)
   radialinit_test(test_variants)        # the benchmark-only variants of this build
 endif()

@@ -162,76 +162,77 @@ Polynomial operator*(const Polynomial& a, const Polynomial& b) {
   return out;
 }
 
-NewtonPolisher::NewtonPolisher(const std::vector<Polynomial>& eqs) : space_(eqs.at(0).space()) {
-  const int n = static_cast<int>(eqs.size());
-  if (space_.nvars() != n) throw std::invalid_argument("NewtonPolisher: not square");
-  if (space_.max_degree() > 15) throw std::length_error("NewtonPolisher: degree too high");
+NewtonPolisher::NewtonPolisher(const std::vector<Polynomial>& eqs)
+    : nvars_(eqs.at(0).space().nvars()), max_degree_(eqs.at(0).space().max_degree()) {
+  if (nvars_ != static_cast<int>(eqs.size())) throw std::invalid_argument("NewtonPolisher: not square");
+  if (nvars_ > kMaxVars) throw std::length_error("NewtonPolisher: too many unknowns");
+  if (max_degree_ > 15) throw std::length_error("NewtonPolisher: degree too high");
   for (const Polynomial& f : eqs) {
-    eqs_.push_back(terms_of(f));
-    for (int v = 0; v < n; ++v) jacobian_.push_back(terms_of(f.derivative(v)));
+    const MonomialSpace& space = f.space();
+    Terms t;
+    for (int i = 0; i < space.size(); ++i)
+      if (f[i] != 0.0) {
+        t.exponents.insert(t.exponents.end(), space.exponents(i), space.exponents(i) + nvars_);
+        t.coefficient.push_back(f[i]);
+      }
+    eqs_.push_back(std::move(t));
   }
-}
-
-NewtonPolisher::Terms NewtonPolisher::terms_of(const Polynomial& p) {
-  Terms t;
-  for (int i = 0; i < p.space().size(); ++i)
-    if (p[i] != 0.0) {
-      t.monomial.push_back(i);
-      t.coefficient.push_back(p[i]);
-    }
-  return t;
 }
 
 void NewtonPolisher::powers(const double* x, double* out) const {
-  for (int v = 0; v < space_.nvars(); ++v) {
+  for (int v = 0; v < nvars_; ++v) {
     out[v * 16] = 1.0;
-    for (int k = 1; k <= space_.max_degree(); ++k) out[v * 16 + k] = out[v * 16 + k - 1] * x[v];
+    for (int k = 1; k <= max_degree_; ++k) out[v * 16 + k] = out[v * 16 + k - 1] * x[v];
   }
 }
 
-double NewtonPolisher::evaluate(const Terms& t, const double* pw) const {
-  double sum = 0.0;
-  for (size_t q = 0; q < t.monomial.size(); ++q) {
-    double term = t.coefficient[q];
-    const int* e = space_.exponents(t.monomial[q]);
-    for (int v = 0; v < space_.nvars(); ++v) term *= pw[v * 16 + e[v]];
-    sum += term;
+double NewtonPolisher::evaluate(const Terms& t, const double* pw, double* gradient) const {
+  const int n = nvars_;
+  if (gradient != nullptr) std::fill(gradient, gradient + n, 0.0);
+  double sum = 0.0, factor[kMaxVars], prefix[kMaxVars + 1];
+  for (size_t q = 0; q < t.coefficient.size(); ++q) {
+    const int* e = &t.exponents[q * n];
+    prefix[0] = t.coefficient[q];
+    for (int v = 0; v < n; ++v) prefix[v + 1] = prefix[v] * (factor[v] = pw[v * 16 + e[v]]);
+    sum += prefix[n];
+    if (gradient == nullptr) continue;
+    // d/dx_v: the product of the other factors (prefix × suffix) times e_v x_v^(e_v - 1).
+    double suffix = 1.0;
+    for (int v = n - 1; v >= 0; --v) {
+      if (e[v] > 0) gradient[v] += prefix[v] * suffix * e[v] * pw[v * 16 + e[v] - 1];
+      suffix *= factor[v];
+    }
   }
   return sum;
 }
 
-double NewtonPolisher::residual(const double* x, double* r) const {
-  std::vector<double> pw(16 * space_.nvars());
-  powers(x, pw.data());
-  double s = 0.0;
-  for (size_t i = 0; i < eqs_.size(); ++i) {
-    r[i] = evaluate(eqs_[i], pw.data());
-    s += r[i] * r[i];
-  }
-  return s;
-}
-
 void NewtonPolisher::polish(double* x, int iterations) const {
-  const int n = static_cast<int>(eqs_.size());
-  Eigen::VectorXd r(n), rn(n), xv = Eigen::Map<Eigen::VectorXd>(x, n);
-  std::vector<double> pw(16 * n);
-  double res = residual(xv.data(), r.data());
-  Eigen::MatrixXd J(n, n);
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVars, 1>;
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, kMaxVars, kMaxVars>;
+  const int n = nvars_;
+  double pw[16 * kMaxVars];
+  Vector xv = Eigen::Map<Vector>(x, n), r(n), rn(n), next(n);
+  Matrix J(n, n);
+  // The residual and the Jacobian at xv; the squared residual norm.
+  const auto linearize = [&](const Vector& at, Vector* res, Matrix* jac) {
+    powers(at.data(), pw);
+    for (int i = 0; i < n; ++i) (*res)(i) = evaluate(eqs_[i], pw, jac != nullptr ? jac->row(i).data() : nullptr);
+    return res->squaredNorm();
+  };
+  double res = linearize(xv, &r, &J);
   for (int it = 0; it < iterations && res > 0.0; ++it) {
-    powers(xv.data(), pw.data());
-    for (int i = 0; i < n; ++i)
-      for (int v = 0; v < n; ++v) J(i, v) = evaluate(jacobian_[static_cast<size_t>(i) * n + v], pw.data());
-    const Eigen::VectorXd step = J.partialPivLu().solve(r);
-    const Eigen::VectorXd next = xv - step;
+    const Vector step = J.partialPivLu().solve(r);
+    next = xv - step;
     if (!next.allFinite()) break;
-    const double res_next = residual(next.data(), rn.data());
+    const double res_next = linearize(next, &rn, nullptr);
     if (!(res_next < res)) break;
     xv = next;
     r = rn;
     res = res_next;
     if (step.norm() <= 1e-15 * (1.0 + xv.norm())) break;
+    if (it + 1 < iterations) linearize(xv, &r, &J);
   }
-  Eigen::Map<Eigen::VectorXd>(x, n) = xv;
+  Eigen::Map<Vector>(x, n) = xv;
 }
 
 Polynomial det3(const Polynomial* m) {

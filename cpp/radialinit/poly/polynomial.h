@@ -68,21 +68,24 @@ class Polynomial {
 // step is kept only if it lowers the residual norm.
 class NewtonPolisher {
  public:
+  // At most kMaxVars equations in as many unknowns, degree <= 15.
   explicit NewtonPolisher(const std::vector<Polynomial>& eqs);
   void polish(double* x, int iterations) const;
 
+  static constexpr int kMaxVars = 8;
+
  private:
   struct Terms {  // a polynomial as its nonzero terms, for fast evaluation
-    std::vector<int> monomial;
+    std::vector<int> exponents;  // nvars per term
     std::vector<double> coefficient;
   };
-  static Terms terms_of(const Polynomial& p);
-  double evaluate(const Terms& t, const double* powers) const;
+  // The value at x (powers: x_v^k at [v * 16 + k]) and, if `gradient` is not
+  // null, the partial derivatives, in one pass over the terms.
+  double evaluate(const Terms& t, const double* powers, double* gradient) const;
   void powers(const double* x, double* out) const;
-  double residual(const double* x, double* r) const;
 
-  const MonomialSpace& space_;
-  std::vector<Terms> eqs_, jacobian_;  // jacobian_ row-major n x n
+  int nvars_, max_degree_;
+  std::vector<Terms> eqs_;
 };
 
 // Determinant of a 3x3 matrix of polynomials (row-major m[0..8]).
