@@ -4,10 +4,11 @@ camera moves forward with little rotation. Noise-free, seeded instances; the
 true λ and M must come back to tight tolerance on at least 99 % of them.
 The tolerances are about two orders of magnitude above the measured 99th
 percentiles: f_l_8pt's in the comments below; f_l1l2_9pt over 1000 instances
-(seeds 100-104, 2026-12-15) per motion, log10 of the λ error median / p95 /
-p99 -12.8 / -11.0 / -9.8 (pure translation) and -12.4 / -11.0 / -10.1
-(forward), of the M distance -13.7 / -12.1 / -11.3 and -13.9 / -12.7 / -11.8;
-99.8 % and 99.9 % recovered. Its chart F33 = 1 alone (f_l1l2_9pt_chart33)
+(seeds 100-104, 2026-12-23, its chart rule with the F33 = 0 test) per motion,
+log10 of the λ error median / p95 / p99 -12.8 / -11.0 / -10.0 (pure
+translation) and -12.4 / -10.8 / -9.8 (forward), of the M distance -13.7 /
+-12.2 / -11.3 and -13.9 / -12.6 / -11.6; 100.0 % and 99.7 % recovered
+(2026-12-15, the rule before: 99.8 % and 99.9 %). Its chart F33 = 1 alone (f_l1l2_9pt_chart33)
 recovers 0.4 % of the pure translations and 77 % of the forward motions.
 e_l_6pt over the same 1000 (2026-12-15 18:31 UTC): λ error -13.4 / -12.0 /
 -11.3 and -13.4 / -11.9 / -10.4, M distance -14.2 / -13.0 / -12.2 and

@@ -6,12 +6,16 @@
 // steps, over Z_p); F32 = 1 eliminates F33λ1λ2 in place of F31λ2
 // (f_l1l2_9pt_f32.py), which keeps its equations at degrees 3, 3, 3, 5. The
 // chart is chosen per instance from the distortion-free solution (the
-// least-squares 8-point F), as in f_l_8pt; near a plane or a pure rotation,
+// least-squares 8-point F), as in f_l_8pt, and from how near the points are to
+// a solution with F33 = 0 (f33_zero_residual); near a plane or a pure rotation,
 // where that estimate is not determined, both charts solve (kNearDegenerate).
 // F33 = 1 solves on the 88 x 104 template inside its support box (27
 // eigenpairs for 24 solutions: the spurious ones fit no sample and are
 // dropped), near a plane or a pure rotation on the seed's 383 x 352.
+#include <algorithm>
 #include <cmath>
+#include <complex>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -145,6 +149,84 @@ DistortionFree undistorted_f(const Points2& x1, const Points2& x2) {
   return {Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data()), s(6) / s(0)};
 }
 
+// The real points c (|c| = 1) of the plane conics cᵀ C1 c = cᵀ C2 c = 0 (at
+// most four). In the frame c = R (x, y, 1), R a fixed generic rotation (no
+// intersection at infinity), each conic is A y² + B(x) y + K(x); x is a root
+// of their resultant (A1 K2 − A2 K1)² − (A1 B2 − A2 B1)(B1 K2 − B2 K1), a
+// quartic, and y follows from A2·q1 − A1·q2 = 0, linear in y.
+std::vector<Eigen::Vector3d> intersect_conics(const Eigen::Matrix3d& C1, const Eigen::Matrix3d& C2) {
+  static const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.48, -0.6, 0.64).normalized()).toRotationMatrix();
+  double A[2];
+  Eigen::Vector2d B[2];  // polynomials in x, lowest degree first
+  Eigen::Vector3d K[2];
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Matrix3d S = R.transpose() * (k == 0 ? C1 : C2) * R;
+    A[k] = S(1, 1);
+    B[k] << 2 * S(1, 2), 2 * S(0, 1);
+    K[k] << S(2, 2), 2 * S(0, 2), S(0, 0);
+  }
+  const Eigen::Vector3d u = A[0] * K[1] - A[1] * K[0];
+  const Eigen::Vector2d v = A[0] * B[1] - A[1] * B[0];
+  Eigen::Vector4d w = Eigen::Vector4d::Zero();
+  Eigen::Matrix<double, 5, 1> res = Eigen::Matrix<double, 5, 1>::Zero();
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j) w(i + j) += B[0](i) * K[1](j) - B[1](i) * K[0](j);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) res(i + j) += u(i) * u(j);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 4; ++j) res(i + j) -= v(i) * w(j);
+  // The real roots: eigenvalues of the companion matrix of the nonzero top.
+  std::vector<Eigen::Vector3d> points;
+  const double big = res.cwiseAbs().maxCoeff();
+  int degree = 4;
+  while (degree > 0 && std::abs(res(degree)) <= 1e-12 * big) --degree;
+  if (!(big > 0.0) || degree == 0 || !res.allFinite()) return points;
+  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(degree, degree);
+  for (int i = 0; i < degree; ++i) companion(0, i) = -res(degree - 1 - i) / res(degree);
+  for (int i = 1; i < degree; ++i) companion(i, i - 1) = 1.0;
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(companion, false);
+  for (int i = 0; i < degree; ++i) {
+    const std::complex<double> root = eig.eigenvalues()(i);
+    const double x = root.real(), vx = v(0) + v(1) * x, ux = u(0) + x * (u(1) + x * u(2));
+    if (std::abs(root.imag()) > 1e-6 * (1.0 + std::abs(x)) || !(std::abs(vx) > 0.0)) continue;
+    points.push_back(R * Eigen::Vector3d(x, -ux / vx, 1.0).normalized());
+  }
+  return points;
+}
+
+// How far the nine points are from a solution with F33 = 0, the chart F33 =
+// 1's singularity (a pure translation has F = [t]×): 0 at such an instance,
+// small near one. With F33 = 0 an epipolar row has 12 monomials X = [F11, F12,
+// F21, F22, F13, F13λ1, F23, F23λ1, F31, F31λ2, F32, F32λ2]; the 9 × 12 system
+// leaves X = N c (N an orthonormal null basis, |c| = 1). A solution also needs
+// F13λ1·F23 = F13·F23λ1 and F31λ2·F32 = F31·F32λ2 (two conics in c) and
+// det F = 0: the residual is the smallest norm of those three over the conics'
+// real intersections (1 without one).
+double f33_zero_residual(const Points2& y1, const Points2& y2) {
+  Eigen::Matrix<double, 12, 9> At;
+  for (int i = 0; i < 9; ++i) {
+    const double a = y1[i](0), b = y1[i](1), c = y2[i](0), d = y2[i](1);
+    const double r1 = a * a + b * b, r2 = c * c + d * d;
+    At.col(i) << c * a, c * b, d * a, d * b, c, c * r1, d, d * r1, a, a * r2, b, b * r2;
+  }
+  const Eigen::HouseholderQR<Eigen::Matrix<double, 12, 9>> qr(At);
+  const Eigen::Matrix<double, 12, 3> N = (qr.householderQ() * Eigen::Matrix<double, 12, 12>::Identity()).rightCols<3>();
+  const auto conic = [&](int p, int q, int r, int s) {  // X_p X_q − X_r X_s = cᵀ C c
+    const Eigen::Matrix3d M = N.row(p).transpose() * N.row(q) - N.row(r).transpose() * N.row(s);
+    return Eigen::Matrix3d(0.5 * (M + M.transpose()));
+  };
+  double best = 1.0;
+  for (const Eigen::Vector3d& c : intersect_conics(conic(5, 6, 4, 7), conic(9, 10, 8, 11))) {
+    const Eigen::Matrix<double, 12, 1> X = N * c;
+    Eigen::Matrix3d F;
+    F << X(0), X(1), X(4), X(2), X(3), X(6), X(8), X(10), 0.0;
+    const Eigen::Vector3d r(X(5) * X(6) - X(4) * X(7), X(9) * X(10) - X(8) * X(11), F.determinant());
+    if (r.allFinite()) best = std::min(best, r.norm());
+  }
+  return best;
+}
+
 // |F31|, |F32|, |F33| of F in the frame (its row 3; the swap transposes F, a
 // quarter turn of the first image maps (F31, F32) to (-F32, F31)).
 Eigen::Vector3d row3_in(const Eigen::Matrix3d& F, const ImageFrame& frame) {
@@ -153,10 +235,17 @@ Eigen::Vector3d row3_in(const Eigen::Matrix3d& F, const ImageFrame& frame) {
 }
 
 // The chart F32 = 1 serves the instances whose distortion-free solution has
-// |F33| below the larger of |F31| and |F32| (f_l_8pt's rule). That estimate is
-// biased where λ1 ≠ λ2, so a lower bound sends pure translations to F33 = 1:
-// 0.3 fails 3.5-4.5 % of tests/test_translation_charts.py's instances (issue 13.1).
-constexpr double kChart32Below = 1.0;
+// |F33| below a tenth of the larger of |F31| and |F32|, and those within
+// kF33ZeroResidual of a solution with F33 = 0 (f33_zero_residual): the
+// estimate is biased where λ1 ≠ λ2, and that test is not. Together they send
+// 18 % of bench_solvers.py's generic instances to F32 = 1 (the rule |F33| <
+// max(|F31|, |F32|) before: 93 %), and F33 = 1 fails none of the others. Pure translations give 1e-13 or less (200 of 200,
+// tests/test_translation_charts.py's), generic instances 1e-7.7 and more (500 of
+// 500; 5 % below 1e-5). The forward motions of that test (rotation <= 0.01)
+// that F33 = 1 misses lie between 1e-7 and 1e-4.5: with 1e-6, 1.0 % of 600 are
+// missed, with 1e-5 none (README, "the chart rule").
+constexpr double kChart32Below = 0.1;
+constexpr double kF33ZeroResidual = 1e-5;
 
 // Near a plane or a pure rotation (σ7/σ1 below this) the estimate does not
 // tell the charts apart: scripts/bench_degenerate.py's planar sweep at
@@ -257,7 +346,8 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
     d = undistorted_f(y1, y2);
     const Eigen::Vector3d row3 = row3_in(d.F, frame);
     both = d.sigma7_ratio < kNearDegenerate;
-    f32_first = !both && row3(2) < kChart32Below * row3.head<2>().maxCoeff();
+    f32_first = !both && (row3(2) < kChart32Below * row3.head<2>().maxCoeff() ||
+                          f33_zero_residual(y1, y2) < kF33ZeroResidual);
   }
   // The chosen chart, then the other one if `both` or if the first gave nothing.
   for (int k = 0; k < 2 && (k == 0 || both || out->empty()); ++k) {
