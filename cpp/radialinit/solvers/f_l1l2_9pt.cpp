@@ -237,13 +237,13 @@ Eigen::Vector3d row3_in(const Eigen::Matrix3d& F, const ImageFrame& frame) {
 // The chart F32 = 1 serves the instances whose distortion-free solution has
 // |F33| below a tenth of the larger of |F31| and |F32|, and those within
 // kF33ZeroResidual of a solution with F33 = 0 (f33_zero_residual): the
-// estimate is biased where λ1 ≠ λ2, and that test is not. Together they send
-// 18 % of bench_solvers.py's generic instances to F32 = 1 (the rule |F33| <
-// max(|F31|, |F32|) before: 93 %), and F33 = 1 fails none of the others. Pure translations give 1e-13 or less (200 of 200,
-// tests/test_translation_charts.py's), generic instances 1e-7.7 and more (500 of
-// 500; 5 % below 1e-5). The forward motions of that test (rotation <= 0.01)
-// that F33 = 1 misses lie between 1e-7 and 1e-4.5: with 1e-6, 1.0 % of 600 are
-// missed, with 1e-5 none (README, "the chart rule").
+// estimate is biased where λ1 ≠ λ2, that test is not. Pure translations give
+// 1e-13 or less (200 of 200 of tests/test_translation_charts.py's), generic
+// instances 1e-7.7 or more (500 of 500; 7 % below 1e-5). With 1e-6, F33 = 1
+// misses 1.0 % of that test's 600 forward motions (rotation <= 0.01), with
+// 1e-5 none. Together the two send 18 % of bench_solvers.py's generic
+// instances to F32 = 1 (the rule |F33| < max(|F31|, |F32|) before: 93 %);
+// F33 = 1 fails none of the others (README, "Session 11").
 constexpr double kChart32Below = 0.1;
 constexpr double kF33ZeroResidual = 1e-5;
 
