@@ -7,7 +7,6 @@
 #include <map>
 #include <set>
 #include <string>
-#include <string>
 
 #include "radialinit/solvers/variants.h"
 #include "test_support.h"

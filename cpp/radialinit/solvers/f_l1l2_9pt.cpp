@@ -204,11 +204,12 @@ std::vector<Eigen::Vector3d> intersect_conics(const Eigen::Matrix3d& C1, const E
 // det F = 0: the residual is the smallest norm of those three over the conics'
 // real intersections (1 without one).
 double f33_zero_residual(const Points2& y1, const Points2& y2) {
+  // X's monomials in epipolar_row's column order.
+  constexpr int kColumns[12] = {0, 1, 2, 3, 5, 4, 7, 6, 11, 8, 12, 9};
   Eigen::Matrix<double, 12, 9> At;
   for (int i = 0; i < 9; ++i) {
-    const double a = y1[i](0), b = y1[i](1), c = y2[i](0), d = y2[i](1);
-    const double r1 = a * a + b * b, r2 = c * c + d * d;
-    At.col(i) << c * a, c * b, d * a, d * b, c, c * r1, d, d * r1, a, a * r2, b, b * r2;
+    const Eigen::Matrix<double, 1, 16> row = epipolar_row(y1[i], y2[i]);
+    for (int k = 0; k < 12; ++k) At(k, i) = row(kColumns[k]);
   }
   const Eigen::HouseholderQR<Eigen::Matrix<double, 12, 9>> qr(At);
   const Eigen::Matrix<double, 12, 3> N = (qr.householderQ() * Eigen::Matrix<double, 12, 12>::Identity()).rightCols<3>();

@@ -194,8 +194,7 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
     eqs = reduced_system(chart, g_polynomials(chart, Gc));
   }
   const poly::TemplateSolver& solver = second ? f32 : f33_solver;
-  // More eigenpairs than solutions: the spurious roots fit no sample.
-  const bool redundant = solver.spec().dim > kMaxSolutions;
+  const bool redundant = solver.spec().dim > kMaxSolutions;  // more eigenpairs than solutions
   static thread_local poly::TemplateSolver::Roots roots;
   if (!solver.roots(eqs, &roots)) return 0;
   Eigen::VectorXd x(3);
@@ -218,11 +217,11 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
     const double lambda = scale.lambda(mu);
     if (!F.allFinite() || !std::isfinite(lambda)) continue;
     const RadialSolution sol{canonical_matrix(F), lambda, lambda};
-    if (!redundant) {
-      out->push_back(sol);
-    } else if (fits_sample(sol, x1, x2, kSpuriousResidual)) {
+    if (spurious(sol, x1, x2, solver.spec().dim, kMaxSolutions)) continue;
+    if (redundant)
       append_new(sol, x1, x2, kMaxSolutions, out);  // polishing can bring a spurious root onto a true one
-    }
+    else
+      out->push_back(sol);
   }
   return static_cast<int>(out->size());
 }
