@@ -69,3 +69,18 @@ def test_short_baselines_keep_the_second_charts_stable_template():
     rotation = bench_degenerate.run_level("e_l_6pt", 6, 600, 1005, baseline=0.0)
     assert short["fail"] <= 0.50, short
     assert rotation["none"] <= 0.04, rotation
+
+
+def test_support_boxes_fall_back_near_planes_and_short_baselines():
+    """Each chart solves first on its 39 x 95 support box and falls back to its
+    stable template where the box drops a root or misses the chart rule's
+    Newton motion (solve_box_first in e_l_6pt.cpp). bench_degenerate.py's
+    levels at these seeds, 600 each, measured 2026-12-24: planar thickness 1e-4
+    / 0 and baseline 0.05 fail 1.8 / 3.3 / 2.7 %; the boxes without the fallback
+    6.0 / 7.5 / 6.8 %, the stable templates alone (session 12) 2.3 / 4.5 / 3.5 %."""
+    import bench_degenerate
+
+    levels = [("thickness", 1e-4, 4), ("thickness", 0.0, 5), ("baseline", 0.05, 1001)]
+    for param, value, seed in levels:
+        r = bench_degenerate.run_level("e_l_6pt", 6, 600, seed, **{param: value})
+        assert r["fail"] <= 0.04, (param, value, r)

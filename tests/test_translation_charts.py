@@ -13,7 +13,8 @@ recovers 0.4 % of the pure translations and 77 % of the forward motions.
 e_l_6pt over the same 1000 (2026-12-15 18:31 UTC): λ error -13.4 / -12.0 /
 -11.3 and -13.4 / -11.9 / -10.4, M distance -14.2 / -13.0 / -12.2 and
 -14.1 / -13.0 / -12.0; 99.8 % and 99.6 % recovered (2026-12-23: 99.8 % and
-99.5 %, one forward motion fewer; its chart
+99.5 %, one forward motion fewer; 2026-12-24, each chart on its support box
+first: 99.8 % and 99.6 % again; its chart
 by a Newton motion from the translation fit; README, "e_l_6pt has a second
 chart"). The forward instances it misses (4 of 1000) every chart and both
 image orders miss alike. E33 = 1 alone (e_l_6pt_chart33) recovers none of
@@ -81,7 +82,8 @@ def test_translation_recovers_truth(name, forward):
 
 def test_e_l_6pt_forward_over_1000():
     """The 1000 forward motions of the docstring (seeds 100–104): e_l_6pt's
-    chart rule recovers 99.5 % of them (2026-12-23; 99.6 % on 2026-12-15),
+    chart rule recovers 99.6 % of them (2026-12-24; 99.5 % on 2026-12-23,
+    99.6 % on 2026-12-15),
     the translation-fit rule before it 98.5 %."""
     err = np.vstack([closest("e_l_6pt", True, seed) for seed in range(100, 105)])
     lambda_tol, matrix_tol = TOLERANCES["e_l_6pt"]

@@ -4,9 +4,11 @@
 // scripts/templategen/problems/e_l_6pt.py (the same steps, over Z_p). A pure
 // translation has E = [t]×, E33 = 0, where this chart has no point; such
 // samples take the chart E32 = 1 (or, the first image reflected, E31 = 1) of
-// e_l_6pt_e32.py, on the same Gauss–Jordan elimination: alone on its 843 x 741
-// template, or beside E33 = 1 on its 39 x 95 support box (on short baselines
-// its 294 x 346).
+// e_l_6pt_e32.py, on the same Gauss–Jordan elimination: alone, or beside
+// E33 = 1. Each chart solves first on its 39 x 95 support box and, where the
+// box drops a root or misses the chart rule's Newton motion, on its stable
+// template (E33 = 1: 152 x 204; E32 = 1 alone: 843 x 741); on short baselines
+// E32 = 1 takes its stable templates only (beside E33 = 1: 294 x 346).
 #include <algorithm>
 #include <cmath>
 
@@ -20,11 +22,11 @@
 #include "radialinit/solvers/solvers.h"
 #include "radialinit/solvers/variants.h"
 #include "radialinit/templates/e_l_6pt.h"
+#include "radialinit/templates/e_l_6pt_box.h"
 #include "radialinit/templates/e_l_6pt_e32.h"
 #include "radialinit/templates/e_l_6pt_e32_box.h"
 #include "radialinit/templates/e_l_6pt_e32_small.h"
 #if RADIALINIT_BENCHMARK_VARIANTS
-#include "radialinit/templates/e_l_6pt_box.h"
 #include "radialinit/templates/e_l_6pt_seed.h"
 #include "radialinit/templates/e_l_6pt_std.h"
 #include "radialinit/templates/e_l_6pt_tuned.h"
@@ -179,9 +181,13 @@ double translation_fit(const Points2& x1, const Points2& x2, Eigen::Vector3d* t,
 // whether every |r_i| ends below kMotionResidual, and E = [t]× R in *E.
 constexpr int kMotionIterations = 20;
 constexpr double kMotionResidual = 1e-8;
+// A box's solutions hold the Newton motion when one is within this of its
+// canonical E and (relative) λ: polished roots are at round-off, so a box root
+// further off than this marks a template solved at a loss of precision.
+constexpr double kMotionMatch = 1e-9;
 
 bool motion_from_translation(const Points2& x1, const Points2& x2, Eigen::Vector3d t, double lambda,
-                             Eigen::Matrix3d* E) {
+                             Eigen::Matrix3d* E, double* motion_lambda) {
   if (!(t.norm() > 0.0) || !std::isfinite(lambda)) return false;
   t.normalize();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -210,6 +216,7 @@ bool motion_from_translation(const Points2& x1, const Points2& x2, Eigen::Vector
     if (angle > 0.0) R = Eigen::AngleAxisd(angle, d.segment<3>(3) / angle).toRotationMatrix() * R;
     lambda += d(6);
   }
+  *motion_lambda = lambda;
   return worst < kMotionResidual && E->allFinite();
 }
 
@@ -258,7 +265,8 @@ double rotation_fit_residual(const Points2& x1, const Points2& x2) {
 }
 
 // Below this rotation_fit_residual, E32 = 1 beside E33 = 1 solves on the
-// 294 x 346 template, above it on the 39 x 95 support box. The box is as good
+// 294 x 346 template and E32 = 1 alone on the 843 x 741, above it on the
+// 39 x 95 support box (alone: box first, solve_box_first). The box is as good
 // on generic instances and fisheye λ, but fails more on short baselines
 // (bench_degenerate.py, 600 per level: baseline 0.005 / 0.0005 / 0 fail 19.3 /
 // 56.3 / 7.5 % with it always, 15.0 / 44.2 / 4.5 % with the 294 x 346 always
@@ -291,6 +299,9 @@ struct Charts {
   int frame;
   int other_frame;
   int fit_frame;
+  bool moved = false;  // Newton reached a motion: (motion, motion_lambda), a solution of the sample
+  Eigen::Matrix3d motion = Eigen::Matrix3d::Zero();
+  double motion_lambda = 0.0;
 };
 
 // The frame of E32 = 1 for a third row E3·: the larger of |E31|, |E32| (a turn
@@ -309,13 +320,16 @@ Charts pick_charts(const Points2& x1, const Points2& x2) {
   Eigen::Matrix3d E;
   // Newton from the fit's λ, else from λ = 0: the fit reads λ from λ t1, λ t2,
   // which a forward motion makes small.
-  if (motion_from_translation(x1, x2, t, lambda, &E) || motion_from_translation(x1, x2, t, 0.0, &E)) {
+  double lambda_at_motion = 0.0;
+  if (motion_from_translation(x1, x2, t, lambda, &E, &lambda_at_motion) ||
+      motion_from_translation(x1, x2, t, 0.0, &E, &lambda_at_motion)) {
     const double lateral = std::max(std::abs(E(2, 0)), std::abs(E(2, 1)));
     const int by_motion = larger_lateral(E(2, 0), E(2, 1));
     const int other = by_motion == by_fit ? 0 : by_fit;
-    if (std::abs(E(2, 2)) < kRatioOnlyE32 * lateral) return {ChartChoice::kE32, by_motion, other, by_fit};
     const bool both = std::abs(E(2, 2)) < kRatioAlsoE32 * lateral;
-    return {both ? ChartChoice::kBoth : ChartChoice::kE33, by_motion, other, by_fit};
+    ChartChoice choice = both ? ChartChoice::kBoth : ChartChoice::kE33;
+    if (std::abs(E(2, 2)) < kRatioOnlyE32 * lateral) choice = ChartChoice::kE32;
+    return {choice, by_motion, other, by_fit, true, E, lambda_at_motion};
   }
   return {fit < kAlsoE32 ? ChartChoice::kBoth : ChartChoice::kE33, by_fit, 0, by_fit};
 }
@@ -335,6 +349,11 @@ const poly::TemplateSolver& e32_small_solver() {
   return solver;
 }
 
+const poly::TemplateSolver& e33_box_solver() {
+  static const poly::TemplateSolver solver(templates::e_l_6pt_box::data(), chart_e33().space);
+  return solver;
+}
+
 const poly::TemplateSolver& e32_box_solver() {
   static const poly::TemplateSolver solver(templates::e_l_6pt_e32_box::data(), chart_e32().space);
   return solver;
@@ -343,19 +362,22 @@ const poly::TemplateSolver& e32_box_solver() {
 // A root's E in the chart's frame, back in the original images, polished and
 // added to *out (solution_set.h).
 // `template_dim`: the eigenpairs of the template the root comes from (solution_set.h spurious).
-void add_root(Eigen::Matrix3d E, double lambda, const ImageFrame& frame, const Points2& x1, const Points2& x2,
+// False when the root is dropped (not finite, or spurious).
+bool add_root(Eigen::Matrix3d E, double lambda, const ImageFrame& frame, const Points2& x1, const Points2& x2,
               bool polish, int template_dim, RadialSolutions* out) {
   E = frame.undo(E);
-  if (!E.allFinite()) return;
+  if (!E.allFinite()) return false;
   if (polish) refine_one_lambda(x1, x2, true, kPolishIterations, &E, &lambda);
   const RadialSolution s{canonical_matrix(E), lambda, lambda};
-  if (spurious(s, x1, x2, template_dim, kMaxSolutions)) return;
+  if (spurious(s, x1, x2, template_dim, kMaxSolutions)) return false;
   append_new(s, x1, x2, kMaxSolutions, out);
+  return true;
 }
 
 // The chart's solutions on the elimination G in `frame` (for E32 = 1, with the
-// first image reflected when `reflect`: E31 = 1), added to *out.
-void solve_chart(const poly::TemplateSolver& solver, const Chart& chart, const Eigen::Matrix<double, 6, 9>& G,
+// first image reflected when `reflect`: E31 = 1), added to *out; returns how
+// many of its roots add_root dropped.
+int solve_chart(const poly::TemplateSolver& solver, const Chart& chart, const Eigen::Matrix<double, 6, 9>& G,
                  bool reflect, const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
                  RadialSolutions* out) {
   std::vector<Polynomial> g, eqs;
@@ -368,21 +390,53 @@ void solve_chart(const poly::TemplateSolver& solver, const Chart& chart, const E
   xs.clear();
   solver.solve(eqs, &xs);
   const PhaseScope phase(Phase::kPolish);
+  int dropped = 0;
   for (const Eigen::VectorXd& x : xs) {
     Eigen::Matrix3d E = essential_at(chart, g, x.data());
     if (reflect) E.col(0).swap(E.col(1));
-    add_root(E, x(3), frame, x1, x2, polish, solver.spec().dim, out);
+    if (!add_root(E, x(3), frame, x1, x2, polish, solver.spec().dim, out)) ++dropped;
   }
+  return dropped;
 }
 
-// The charts `choice` (kBest: pick_charts) on the sample. `solver32`: the
-// template of E32 = 1 alone; `beside33`: of E32 = 1 beside E33 = 1, and
-// `beside_short` in its place on short baselines (kShortBaseline) and for the
-// other frame of E32 = 1 alone.
+// Whether *out holds the motion E (up to scale) with its λ.
+bool holds_motion(const RadialSolutions& out, const Eigen::Matrix3d& E, double lambda) {
+  const Eigen::Matrix3d unit = canonical_matrix(E);
+  for (const RadialSolution& s : out)
+    if (std::abs(s.lambda1 - lambda) <= kMotionMatch * (1.0 + std::abs(lambda)) &&
+        std::min((s.M - unit).norm(), (s.M + unit).norm()) <= kMotionMatch)
+      return true;
+  return false;
+}
+
+// The chart on `box` (a support-box template: fast, but it loses roots near
+// degenerate samples) and, where the box drops a root or misses the Newton
+// motion of `charts`, on `stable` in its place.
+void solve_box_first(const poly::TemplateSolver& box, const poly::TemplateSolver& stable, const Chart& chart,
+                     const Charts& charts, const Eigen::Matrix<double, 6, 9>& G, bool reflect,
+                     const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
+                     RadialSolutions* out) {
+  static thread_local RadialSolutions trial;
+  trial.clear();
+  const int dropped = solve_chart(box, chart, G, reflect, frame, x1, x2, polish, &trial);
+  if (dropped == 0 && (!charts.moved || holds_motion(trial, charts.motion, charts.motion_lambda))) {
+    for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
+    return;
+  }
+  solve_chart(stable, chart, G, reflect, frame, x1, x2, polish, out);
+}
+
+// The charts `choice` (kBest: pick_charts) on the sample. `solver`: the
+// template of E33 = 1, after `box33` (solve_box_first) when given;
+// `solver32`: of E32 = 1 alone, after `beside33` when the chart rule found a
+// motion and the baseline is not short; `beside33`: of E32 = 1 beside E33 = 1,
+// and `beside_short` in its place on short baselines (kShortBaseline) and for
+// the other frame of E32 = 1 alone.
 int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Points2& x1, const Points2& x2,
                bool polish, RadialSolutions* out, const poly::TemplateSolver& solver32 = e32_solver(),
                const poly::TemplateSolver& beside33 = e32_box_solver(),
-               const poly::TemplateSolver& beside_short = e32_small_solver()) {
+               const poly::TemplateSolver& beside_short = e32_small_solver(),
+               const poly::TemplateSolver* box33 = nullptr) {
   out->clear();
   Eigen::Matrix<double, 6, 9> G;
   ImageFrame frame;
@@ -397,25 +451,37 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     charts = choice == ChartChoice::kBest ? picked : Charts{choice, picked.fit_frame, 0, picked.fit_frame};
   }
   if (charts.choice != ChartChoice::kE33) {
-    const poly::TemplateSolver* beside = &beside_short;
-    if (charts.choice == ChartChoice::kBoth && &beside33 != &beside_short) {
+    bool short_baseline = true;
+    if (&beside33 != &beside_short && (charts.choice == ChartChoice::kBoth || charts.moved)) {
       const PhaseScope phase(Phase::kChartRule);
-      if (rotation_fit_residual(x1, x2) >= kShortBaseline) beside = &beside33;
+      short_baseline = rotation_fit_residual(x1, x2) < kShortBaseline;
     }
-    const poly::TemplateSolver& e32 = charts.choice == ChartChoice::kE32 ? solver32 : *beside;
-    solve_chart(e32, chart_e32(), G, charts.frame == kE31Frame, frame, x1, x2, polish, out);
+    const poly::TemplateSolver* beside = short_baseline ? &beside_short : &beside33;
+    const bool reflect = charts.frame == kE31Frame;
+    if (charts.choice == ChartChoice::kBoth) {
+      solve_chart(*beside, chart_e32(), G, reflect, frame, x1, x2, polish, out);
+    } else if (!short_baseline && charts.moved) {
+      solve_box_first(beside33, solver32, chart_e32(), charts, G, reflect, frame, x1, x2, polish, out);
+    } else {
+      solve_chart(solver32, chart_e32(), G, reflect, frame, x1, x2, polish, out);
+    }
+    const poly::TemplateSolver& other = charts.choice == ChartChoice::kBoth ? *beside : beside_short;
     if (charts.other_frame != 0)
-      solve_chart(*beside, chart_e32(), G, charts.other_frame == kE31Frame, frame, x1, x2, polish, out);
+      solve_chart(other, chart_e32(), G, charts.other_frame == kE31Frame, frame, x1, x2, polish, out);
     if (charts.choice == ChartChoice::kE32) return static_cast<int>(out->size());
   }
-  solve_chart(solver, chart_e33(), G, false, frame, x1, x2, polish, out);
+  if (box33 != nullptr)
+    solve_box_first(*box33, solver, chart_e33(), charts, G, false, frame, x1, x2, polish, out);
+  else
+    solve_chart(solver, chart_e33(), G, false, frame, x1, x2, polish, out);
   return static_cast<int>(out->size());
 }
 
 }  // namespace
 
 int e_l_6pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(e33_solver(), ChartChoice::kBest, x1, x2, true, out);
+  return solve_with(e33_solver(), ChartChoice::kBest, x1, x2, true, out, e32_solver(), e32_box_solver(),
+                    e32_small_solver(), &e33_box_solver());
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
@@ -455,13 +521,8 @@ int e_l_6pt_both_chart32(const Points2& x1, const Points2& x2, RadialSolutions* 
   return solve_with(e33_solver(), ChartChoice::kBoth, x1, x2, true, out, e32_solver(), e32_small_solver());
 }
 
-// The 39 x 95 templates inside the system's support (e_l_6pt.py box_variant)
-// for E33 = 1 and for E32 = 1 beside it; E32 = 1 alone stays on its 843 x 741.
-const poly::TemplateSolver& e33_box_solver() {
-  static const poly::TemplateSolver solver(templates::e_l_6pt_box::data(), chart_e33().space);
-  return solver;
-}
-
+// e_l_6pt_box: the 39 x 95 templates for E33 = 1 and for E32 = 1 beside it,
+// every time; E32 = 1 alone stays on its 843 x 741.
 int e_l_6pt_box(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   return solve_with(e33_box_solver(), ChartChoice::kBest, x1, x2, true, out, e32_solver(), e32_box_solver(),
                     e32_box_solver());

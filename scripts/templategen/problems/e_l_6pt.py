@@ -19,8 +19,8 @@ E of eq 23, the eleven equations in x:
                                           degree 6, row 3 of degree 5)
 
 52 solutions (seed §4.2.1). The permissible basis set is every monomial of
-degree ≤ 4 (seed §4.2.2); the benchmark-only box_variant instead lives
-inside the system's own 95 monomials. The seed's action variable is E31; measured over
+degree ≤ 4 (seed §4.2.2); box_variant instead lives inside the system's own
+95 monomials (e_l_6pt solves on it first, README "Session 13"). The seed's action variable is E31; measured over
 Z_p-reduced templates on real data, λ as the action variable is both more
 accurate (median log10 λ error about one digit lower) and reduces to a
 smaller template (152 × 204 against 236 × 288), so the default uses λ and
@@ -125,7 +125,9 @@ def box_variant(name: str, eqs: list[Poly], doc: str) -> Variant:
     whose R block this box reduces. Measured (README): E33 = 1 alone on it
     costs 1.08x the 52 x 52 eigenvalue reference (the 152 x 204: about 1.8x)
     and fails 0.10 % of generic instances, but 1.6 % at λ_c in [-6, -4.5]
-    (the 152 x 204: 0.45 %), so it is a benchmark-only variant."""
+    (the 152 x 204: 0.45 %). So e_l_6pt solves on it first and on the
+    152 x 204 where it drops a root or misses the chart rule's Newton motion
+    (README, "Session 13"); e_l_6pt_box uses it alone."""
     return support_box_variant(name, eqs, LAM, -1, 56, doc)
 
 
@@ -137,7 +139,7 @@ def variants() -> list[Variant]:
                 doc="seed expansion reduced by greedy row removal, basis selected from P, action λ"),
         box_variant("e_l_6pt_box", equations(np.random.default_rng(0), zp.DEFAULT_PRIME),
                     "the equations inside their own support, action 1/λ, 56 eigenpairs for 52 solutions "
-                    "(benchmark-only: e_l_6pt_box)"),
+                    "(e_l_6pt first, and e_l_6pt_box)"),
         Variant("e_l_6pt_std", seed, LAM, 52, "standard", permissible(),
                 reduce=True, sparse_order=True,
                 doc="seed expansion reduced by greedy row removal, fixed basis, action λ"),

@@ -63,9 +63,11 @@ def variants() -> list[Variant]:
     be stable; the reduced one is smaller and fails about 1-2 % near pure
     translation (measured in the README). The template inside the support
     (39 x 95, e_l_6pt.box_variant) serves e_l_6pt beside E33 = 1 (but on
-    short baselines, where the reduced one stays: README, "Session 12") and
-    e_l_6pt_box; alone, it misses 1.2 % of test_translation_charts' 1000
-    forward motions (the 843 x 741: 0.5 %)."""
+    short baselines, where the reduced one stays: README, "Session 12"),
+    e_l_6pt alone first (the 843 x 741 where it drops a root or misses the
+    chart rule's Newton motion: "Session 13") and e_l_6pt_box; alone and
+    unchecked, it misses 1.2 % of test_translation_charts' 1000 forward
+    motions (the 843 x 741: 0.5 %)."""
     degrees = [4, 7] + [9] * 6 + [7] * 3
     return [
         Variant(NAME, [monomials_upto(NVARS, 12 - d, CAPS) for d in degrees], E33, 52, "selection",
@@ -78,5 +80,5 @@ def variants() -> list[Variant]:
                     "basis selected from P, action E33"),
         box_variant("e_l_6pt_e32_box", equations(np.random.default_rng(0), zp.DEFAULT_PRIME),
                     "chart E32 = 1: the equations inside their own support, action 1/λ, "
-                    "56 eigenpairs for 52 solutions (e_l_6pt beside E33 = 1, and e_l_6pt_box)"),
+                    "56 eigenpairs for 52 solutions (e_l_6pt beside E33 = 1 and alone first, and e_l_6pt_box)"),
     ]
