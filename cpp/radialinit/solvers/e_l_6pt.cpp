@@ -5,7 +5,7 @@
 // translation has E = [t]×, E33 = 0, where this chart has no point; such
 // samples take the chart E32 = 1 (or, the first image reflected, E31 = 1) of
 // e_l_6pt_e32.py, on the same Gauss–Jordan elimination: alone, or beside
-// E33 = 1 (which it replaces where its box solve is clean, kRatioAlsoE32).
+// E33 = 1 (which it replaces where its box solve is clean: kRatioAlsoE32).
 // Each chart solves first on its 39 x 95 support box and, where the
 // box drops a root or misses the chart rule's Newton motion, on its stable
 // template (E33 = 1: 152 x 204; E32 = 1 alone: 843 x 741); on short baselines
@@ -284,9 +284,9 @@ enum class ChartChoice { kBest, kE33, kE32, kBoth };
 // takes only E32 = 1 (or E31 = 1) on its stable template; r < kRatioAlsoE32
 // (Newton may reach another of the 52 solutions than the true one) E33 = 1 and
 // E32 = 1 beside it (the 39 x 95 box, on short baselines the 294 x 346:
-// kShortBaseline), whose failures E33 = 1 covers; e_l_6pt skips E33 = 1 where
-// the box's E32 = 1 dropped no root and holds the Newton motion (as
-// solve_box_first judges a box).
+// kShortBaseline), whose failures E33 = 1 covers; e_l_6pt skips E33 = 1 (and
+// E32 = 1 in the other frame) where the box's E32 = 1 dropped no root and
+// holds the Newton motion (as solve_box_first judges a box).
 // Without a motion, a translation fit below kAlsoE32 takes those two.
 constexpr double kRatioOnlyE32 = 2e-2;
 constexpr double kRatioAlsoE32 = 1.5e-1;
@@ -435,7 +435,7 @@ void solve_box_first(const poly::TemplateSolver& box, const poly::TemplateSolver
 // motion and the baseline is not short; `beside33`: of E32 = 1 beside E33 = 1,
 // and `beside_short` in its place on short baselines (kShortBaseline) and for
 // the other frame of E32 = 1 alone. With `box33`, a clean `beside33` solve
-// (kRatioAlsoE32) replaces E33 = 1.
+// (kRatioAlsoE32) replaces E33 = 1 and the other frame's solve.
 int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Points2& x1, const Points2& x2,
                bool polish, RadialSolutions* out, const poly::TemplateSolver& solver32 = e32_solver(),
                const poly::TemplateSolver& beside33 = e32_box_solver(),
@@ -473,7 +473,7 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
       solve_chart(solver32, chart_e32(), G, reflect, frame, x1, x2, polish, out);
     }
     const poly::TemplateSolver& other = charts.choice == ChartChoice::kBoth ? *beside : beside_short;
-    if (charts.other_frame != 0)
+    if (charts.other_frame != 0 && !clean_beside)
       solve_chart(other, chart_e32(), G, charts.other_frame == kE31Frame, frame, x1, x2, polish, out);
     if (charts.choice == ChartChoice::kE32 || clean_beside) return static_cast<int>(out->size());
   }
