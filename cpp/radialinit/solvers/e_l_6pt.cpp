@@ -285,8 +285,8 @@ enum class ChartChoice { kBest, kE33, kE32, kBoth };
 // (Newton may reach another of the 52 solutions than the true one) E33 = 1 and
 // E32 = 1 beside it (the 39 x 95 box, on short baselines the 294 x 346:
 // kShortBaseline), whose failures E33 = 1 covers; e_l_6pt skips E33 = 1 (and
-// E32 = 1 in the other frame) where the box's E32 = 1 dropped no root and
-// holds the Newton motion (as solve_box_first judges a box).
+// E32 = 1 in the other frame) where the Newton motion exists and the box's
+// E32 = 1 solve is clean (box_solve_clean).
 // Without a motion, a translation fit below kAlsoE32 takes those two.
 constexpr double kRatioOnlyE32 = 2e-2;
 constexpr double kRatioAlsoE32 = 1.5e-1;
@@ -412,9 +412,15 @@ bool holds_motion(const RadialSolutions& out, const Eigen::Matrix3d& E, double l
   return false;
 }
 
+// Whether a box solve can stand: it dropped no root and, where the chart rule
+// found a Newton motion, its roots hold it.
+bool box_solve_clean(int dropped, const Charts& charts, const RadialSolutions& roots) {
+  return dropped == 0 && (!charts.moved || holds_motion(roots, charts.motion, charts.motion_lambda));
+}
+
 // The chart on `box` (a support-box template: fast, but it loses roots near
-// degenerate samples) and, where the box drops a root or misses the Newton
-// motion of `charts`, on `stable` in its place.
+// degenerate samples) and, where that solve is not clean (box_solve_clean), on
+// `stable` in its place.
 void solve_box_first(const poly::TemplateSolver& box, const poly::TemplateSolver& stable, const Chart& chart,
                      const Charts& charts, const Eigen::Matrix<double, 6, 9>& G, bool reflect,
                      const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
@@ -422,7 +428,7 @@ void solve_box_first(const poly::TemplateSolver& box, const poly::TemplateSolver
   static thread_local RadialSolutions trial;
   trial.clear();
   const int dropped = solve_chart(box, chart, G, reflect, frame, x1, x2, polish, &trial);
-  if (dropped == 0 && (!charts.moved || holds_motion(trial, charts.motion, charts.motion_lambda))) {
+  if (box_solve_clean(dropped, charts, trial)) {
     for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
     return;
   }
@@ -462,11 +468,10 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     }
     const poly::TemplateSolver* beside = short_baseline ? &beside_short : &beside33;
     const bool reflect = charts.frame == kE31Frame;
-    bool clean_beside = false;  // E32 = 1 on the box beside E33 = 1 dropped no root and holds the motion
+    bool clean_beside = false;  // E32 = 1 on the box beside E33 = 1, clean and with a Newton motion
     if (charts.choice == ChartChoice::kBoth) {
       const int dropped = solve_chart(*beside, chart_e32(), G, reflect, frame, x1, x2, polish, out);
-      clean_beside = box33 != nullptr && !short_baseline && charts.moved && dropped == 0 &&
-                     holds_motion(*out, charts.motion, charts.motion_lambda);
+      clean_beside = box33 != nullptr && !short_baseline && charts.moved && box_solve_clean(dropped, charts, *out);
     } else if (!short_baseline && charts.moved) {
       solve_box_first(beside33, solver32, chart_e32(), charts, G, reflect, frame, x1, x2, polish, out);
     } else {
