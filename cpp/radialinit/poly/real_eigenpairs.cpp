@@ -132,6 +132,18 @@ bool hessenberg_eigenvalues(Eigen::MatrixXd& T, double scale, Eigen::VectorXcd* 
   return w->allFinite();
 }
 
+// U⁻¹ b for the upper triangle U of A, the partial solution scaled down
+// whenever an entry passes 1e150 (so that it stays finite).
+template <class Matrix>
+Eigen::VectorXd scaled_back_substitution(const Matrix& A, Eigen::VectorXd y) {
+  const int n = static_cast<int>(y.size());
+  for (int i = n - 1; i >= 0; --i) {
+    y(i) = (y(i) - A.row(i).tail(n - i - 1).dot(y.tail(n - i - 1))) / A(i, i);
+    if (std::abs(y(i)) > 1e150) y *= 1e-150;
+  }
+  return y;
+}
+
 }  // namespace
 
 bool RealEigenpairs::compute(const Eigen::MatrixXd& M) {
@@ -144,11 +156,32 @@ bool RealEigenpairs::compute(const Eigen::MatrixXd& M) {
 }
 
 Eigen::VectorXd RealEigenpairs::eigenvector(double mu) const {
+  Eigen::VectorXd y = hessenberg_eigenvector(mu);
+  // y <- Q y, Q = H_0 ... H_{n-2}, H_k = I - tau_k v_k v_kᵀ with
+  // v_k = (0, ..., 0, 1, essential_k) from row k + 1 (Eigen's packed storage).
+  const int n = static_cast<int>(y.size());
+  const Eigen::MatrixXd& packed = hessenberg_.packedMatrix();
+  const Eigen::VectorXd& tau = hessenberg_.householderCoefficients();
+  for (int k = n - 2; k >= 0; --k) {
+    const int m = n - k - 2;
+    const double s = tau(k) * (y(k + 1) + packed.col(k).tail(m).dot(y.tail(m)));
+    y(k + 1) -= s;
+    y.tail(m) -= s * packed.col(k).tail(m);
+  }
+  return y;
+}
+
+Eigen::VectorXd RealEigenpairs::hessenberg_eigenvector(double mu) const {
   const int n = static_cast<int>(H_.rows());
   // LU of H - mu I with partial pivoting between neighbouring rows (Hessenberg);
-  // a zero pivot (mu exactly an eigenvalue) is replaced by a tiny one.
+  // a zero pivot (mu exactly an eigenvalue) is replaced by a tiny one. Only the
+  // Hessenberg part of each row is copied: the LU writes nothing below it.
   RowMatrix& A = lu_;
-  A = H_;
+  A.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    const int from = std::max(0, i - 1);
+    A.row(i).tail(n - from) = H_.row(i).tail(n - from);
+  }
   A.diagonal().array() -= mu;
   const double tiny = kEps * (scale_ > 0.0 ? scale_ : 1.0);
   std::vector<char>& swapped = swapped_;
@@ -166,23 +199,24 @@ Eigen::VectorXd RealEigenpairs::eigenvector(double mu) const {
   if (A(n - 1, n - 1) == 0.0) A(n - 1, n - 1) = tiny;
   // Start from a vector with distinct entries (all ones can cancel exactly on
   // structured matrices); the second step removes what the first left of the
-  // other eigenvectors.
+  // other eigenvectors (its residual is about n eps |H|, the second's ten
+  // times less: tests/test_real_eigenpairs.py).
   Eigen::VectorXd y = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
   for (int step = 0; step < 2; ++step) {
     for (int k = 0; k + 1 < n; ++k) {
       if (swapped[k]) std::swap(y(k), y(k + 1));
       y(k + 1) -= A(k + 1, k) * y(k);
     }
-    for (int i = n - 1; i >= 0; --i) {
-      const double r = y(i) - A.row(i).tail(n - i - 1).dot(y.tail(n - i - 1));
-      y(i) = r / A(i, i);
-      if (std::abs(y(i)) > 1e150) y *= 1e-150;  // defective or exact eigenvalue: no overflow
-    }
+    const Eigen::VectorXd rhs = y;
+    A.triangularView<Eigen::Upper>().solveInPlace(y);
+    // A defective or exact eigenvalue can grow y past the range of doubles:
+    // then again, rescaling as it grows.
+    if (!y.allFinite()) y = scaled_back_substitution(A, rhs);
     const double norm = y.norm();
     if (!(norm > 0.0) || !std::isfinite(norm)) break;
     y /= norm;
   }
-  return hessenberg_.matrixQ() * y;
+  return y;
 }
 
 }  // namespace radialinit::poly

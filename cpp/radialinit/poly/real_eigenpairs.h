@@ -22,10 +22,13 @@ class RealEigenpairs {
   const Eigen::VectorXcd& eigenvalues() const { return values_; }
 
   // An eigenvector of the real eigenvalue `mu` (unit 2-norm): two steps of
-  // inverse iteration with the Hessenberg matrix, O(n²).
+  // inverse iteration with the Hessenberg matrix H = Qᵀ M Q, O(n²).
   Eigen::VectorXd eigenvector(double mu) const;
 
  private:
+  // The same vector in H's coordinates (M's is Q times it).
+  Eigen::VectorXd hessenberg_eigenvector(double mu) const;
+
   using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg_;
   // The Hessenberg matrix, kept for the inverse iteration, and that
