@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <stdexcept>
 
 namespace radialinit::poly {
@@ -191,6 +192,52 @@ bool eliminate_columns(Matrix* C, int k, Elimination* w) {
   return true;
 }
 
+// The first `steps` steps of the Householder QR of A with column pivoting
+// (the largest remaining column first, norms downdated as in LAPACK's
+// dgeqp3): R's first `steps` rows in A's (permuted) upper part, the column
+// order in *perm. The basis selection needs only the np - dim reducible
+// columns, which the full QR of a template's many P-only rows passes by far.
+// False on non-finite input.
+bool pivoted_qr(int steps, Eigen::MatrixXd* A, std::vector<int>* perm) {
+  const int m = static_cast<int>(A->rows()), n = static_cast<int>(A->cols());
+  perm->resize(n);
+  for (int j = 0; j < n; ++j) (*perm)[j] = j;
+  Eigen::VectorXd norms = A->colwise().norm().transpose(), exact = norms;
+  if (!norms.allFinite()) return false;
+  const double tolerance = std::sqrt(std::numeric_limits<double>::epsilon());
+  Eigen::VectorXd workspace(n);
+  for (int k = 0; k < steps; ++k) {
+    Eigen::Index best;
+    norms.tail(n - k).maxCoeff(&best);
+    const int j = k + static_cast<int>(best);
+    if (j != k) {
+      A->col(k).swap(A->col(j));
+      std::swap(norms(k), norms(j));
+      std::swap(exact(k), exact(j));
+      std::swap((*perm)[k], (*perm)[j]);
+    }
+    double tau, beta;
+    A->col(k).tail(m - k).makeHouseholderInPlace(tau, beta);
+    (*A)(k, k) = beta;
+    if (k + 1 == n) break;
+    A->block(k, k + 1, m - k, n - k - 1)
+        .applyHouseholderOnTheLeft(A->col(k).tail(m - k - 1), tau, workspace.data());
+    for (int c = k + 1; c < n; ++c) {
+      if (norms(c) == 0.0) continue;
+      const double ratio = std::abs((*A)(k, c)) / norms(c);
+      const double left = std::max(0.0, (1.0 + ratio) * (1.0 - ratio));
+      const double drift = left * (norms(c) / exact(c)) * (norms(c) / exact(c));
+      if (drift <= tolerance) {
+        norms(c) = A->col(c).tail(m - k - 1).norm();
+        exact(c) = norms(c);
+      } else {
+        norms(c) *= std::sqrt(left);
+      }
+    }
+  }
+  return A->allFinite();
+}
+
 }  // namespace
 
 bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::MatrixXd* M,
@@ -221,38 +268,52 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
   UR.triangularView<Eigen::Upper>().solveInPlace(TR);
 
   std::vector<int> basis(dim);
-  if (t_.basis_selection) {
-    // P-only rows: their column-pivoted QR sends the best conditioned P
-    // monomials to the front (reducible), the last dim columns form the basis.
-    const int r = np - dim;
-    Eigen::MatrixXd p_rows(t_.rows - k, np);
-    for (int i = 0, a = 0; i < t_.rows; ++i)
-      if (!work.used[i]) p_rows.row(a++) = C.row(i).tail(np);
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(p_rows);
-    const auto& perm = qr.colsPermutation().indices();
-    const auto& QR = qr.matrixQR();
-    if (!(std::abs(QR(r - 1, r - 1)) > 0.0)) return false;
-    Eigen::MatrixXd red = -QR.block(0, r, r, dim);
-    QR.topLeftCorner(r, r).triangularView<Eigen::Upper>().solveInPlace(red);
-    S->setZero(np, dim);
-    for (int i = 0; i < dim; ++i) {
-      basis[i] = perm(r + i);
-      (*S)(basis[i], i) = 1.0;
-    }
-    for (int j = 0; j < r; ++j) S->row(perm(j)) = red.row(j);
-  } else {
-    *S = Eigen::MatrixXd::Identity(np, dim);
-    for (int i = 0; i < dim; ++i) basis[i] = i;
-  }
-
   M->resize(dim, dim);
+  if (!t_.basis_selection) {
+    *S = Eigen::MatrixXd::Identity(np, dim);
+    for (int i = 0; i < dim; ++i) {
+      const int target = t_.action_target[i];
+      M->row(i) = target >= k ? S->row(target - k) : TR.row(target - ne);
+    }
+    return M->allFinite();
+  }
+  // P-only rows: their column-pivoted QR sends the best conditioned P
+  // monomials to the front (reducible), the last dim columns form the basis.
+  const int r = np - dim;
+  Eigen::MatrixXd QR(t_.rows - k, np);
+  for (int i = 0, a = 0; i < t_.rows; ++i)
+    if (!work.used[i]) QR.row(a++) = C.row(i).tail(np);
+  std::vector<int> perm;
+  if (r > QR.rows() || !pivoted_qr(r, &QR, &perm)) return false;
+  if (r > 0 && !(std::abs(QR(r - 1, r - 1)) > 0.0)) return false;
+  // X_reducible = red X_B.
+  Eigen::MatrixXd red = -QR.block(0, r, r, dim);
+  QR.topLeftCorner(r, r).triangularView<Eigen::Upper>().solveInPlace(red);
+  S->setZero(np, dim);
+  for (int i = 0; i < dim; ++i) {
+    basis[i] = perm[r + i];
+    (*S)(basis[i], i) = 1.0;
+  }
+  for (int j = 0; j < r; ++j) S->row(perm[j]) = red.row(j);
+  // Rows of M whose target is an R monomial: TR.row · S, which S's unit rows
+  // make TR's basis entries plus TR's reducible entries times red.
+  std::vector<int> from_r;
   for (int i = 0; i < dim; ++i) {
     const int target = t_.action_target[basis[i]];
     if (target >= k)
       M->row(i) = S->row(target - k);
     else
-      M->row(i) = TR.row(target - ne) * (*S);
+      from_r.push_back(i);
   }
+  const int m = static_cast<int>(from_r.size());
+  Eigen::MatrixXd on_basis(m, dim), on_reducible(m, r);
+  for (int q = 0; q < m; ++q) {
+    const int a = t_.action_target[basis[from_r[q]]] - ne;
+    for (int i = 0; i < dim; ++i) on_basis(q, i) = TR(a, basis[i]);
+    for (int j = 0; j < r; ++j) on_reducible(q, j) = TR(a, perm[j]);
+  }
+  on_basis.noalias() += on_reducible * red;
+  for (int q = 0; q < m; ++q) M->row(from_r[q]) = on_basis.row(q);
   return M->allFinite() && S->allFinite();
 }
 
