@@ -26,6 +26,13 @@ class MonomialSpace {
   int product(int i, int j) const { return product_[static_cast<size_t>(i) * size() + j]; }
   int variable(int v) const;  // index of x_v
   int one() const { return 0; }
+  // Monomial i's mixed-radix code (digit v: the exponent of x_v, base
+  // max_degree + 1): a product's code is the sum of its factors' codes while
+  // its degree stays within the space. codes() bounds them; index_of_code
+  // inverts code_of.
+  int code_of(int i) const { return code(exponents(i)); }
+  int codes() const { return static_cast<int>(lookup_.size()); }
+  int index_of_code(int c) const { return lookup_[c]; }
 
  private:
   int code(const int* exps) const;  // mixed-radix code of an exponent vector
