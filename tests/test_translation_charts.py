@@ -14,9 +14,10 @@ e_l_6pt over the same 1000 (2026-12-15 18:31 UTC): λ error -13.4 / -12.0 /
 -11.3 and -13.4 / -11.9 / -10.4, M distance -14.2 / -13.0 / -12.2 and
 -14.1 / -13.0 / -12.0; 99.8 % and 99.6 % recovered (2026-12-23: 99.8 % and
 99.5 %, one forward motion fewer; 2026-12-24, each chart on its support box
-first: 99.8 % and 99.6 % again; its chart
+first: 99.8 % and 99.6 % again; session 14, E31 = 1 on its box first too:
+99.9 % and 99.7 %; its chart
 by a Newton motion from the translation fit; README, "e_l_6pt has a second
-chart"). The forward instances it misses (4 of 1000) every chart and both
+chart"). The forward instances it misses (4 of 1000; 3 in session 14) every chart and both
 image orders miss alike. E33 = 1 alone (e_l_6pt_chart33) recovers none of
 the pure translations and 47 % of the forward motions.
 """

@@ -8,7 +8,8 @@
 // E33 = 1 (which it replaces where its box solve is clean: kRatioAlsoE32).
 // Each chart solves first on its 39 x 95 support box and, where the
 // box drops a root or misses the chart rule's Newton motion, on its stable
-// template (E33 = 1: 152 x 204; E32 = 1 alone: 843 x 741); on short baselines
+// template (E33 = 1: 152 x 204; E32 = 1 alone: 843 x 741, in its second
+// frame 294 x 346); on short baselines
 // E32 = 1 takes its stable templates only (beside E33 = 1: 294 x 346).
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "radialinit/poly/elimination_template.h"
 #include "radialinit/poly/phase_times.h"
 #include "radialinit/poly/polynomial.h"
+#include "radialinit/poly/sparse_polynomial.h"
 #include "radialinit/solvers/one_lambda_epipolar.h"
 #include "radialinit/solvers/solution_set.h"
 #include "radialinit/solvers/solvers.h"
@@ -51,12 +53,16 @@ using poly::Polynomial;
 struct Chart {
   MonomialSpace space;
   int own[4];
+  int g_monomials[9][4];
   std::vector<int> g_index;  // the g_monomials' positions in `space`
 };
 
 Chart make_chart(int max_degree, const int (&g_monomials)[9][4], const int (&own)[4]) {
-  Chart c{MonomialSpace(4, max_degree), {own[0], own[1], own[2], own[3]}, {}};
-  for (const auto& m : g_monomials) c.g_index.push_back(c.space.index(m));
+  Chart c{MonomialSpace(4, max_degree), {own[0], own[1], own[2], own[3]}, {}, {}};
+  for (int k = 0; k < 9; ++k) {
+    std::copy(g_monomials[k], g_monomials[k] + 4, c.g_monomials[k]);
+    c.g_index.push_back(c.space.index(g_monomials[k]));
+  }
   return c;
 }
 
@@ -80,51 +86,93 @@ const Chart& chart_e32() {
   return c;
 }
 
-std::vector<Polynomial> g_polynomials(const Chart& chart, const Eigen::Matrix<double, 6, 9>& G) {
-  std::vector<Polynomial> g(6, Polynomial(chart.space));
+using poly::SparsePolynomial;
+using poly::TermAccumulator;
+
+std::vector<SparsePolynomial> g_polynomials(const Chart& chart, const Eigen::Matrix<double, 6, 9>& G) {
+  std::vector<SparsePolynomial> g(6);
   for (int i = 0; i < 6; ++i)
-    for (int k = 0; k < 9; ++k) g[i][chart.g_index[k]] = G(i, k);
+    for (int k = 0; k < 9; ++k)
+      if (G(i, k) != 0.0) g[i].add_term(chart.space, chart.g_index[k], G(i, k));
   return g;
 }
 
+SparsePolynomial negated(SparsePolynomial p) {
+  for (double& c : p.coefficient) c = -c;
+  return p;
+}
+
 // E of the chart (eq 23 for E33 = 1), row-major.
-std::vector<Polynomial> essential_matrix(const Chart& chart, const std::vector<Polynomial>& g) {
-  std::vector<Polynomial> E = {-g[0], -g[1], -g[5], -g[2], -g[3]};
+std::vector<SparsePolynomial> essential_matrix(const Chart& chart, const std::vector<SparsePolynomial>& g) {
+  std::vector<SparsePolynomial> E = {negated(g[0]), negated(g[1]), negated(g[5]), negated(g[2]), negated(g[3])};
   for (const int v : chart.own)
-    E.push_back(v < 0 ? Polynomial::constant(chart.space, 1.0) : Polynomial::variable(chart.space, v));
+    E.push_back(v < 0 ? SparsePolynomial::constant(chart.space, 1.0) : SparsePolynomial::variable(chart.space, v));
   return E;
 }
 
-// E of the chart at its root x.
-Eigen::Matrix3d essential_at(const Chart& chart, const std::vector<Polynomial>& g, const double* x) {
+// E of the chart at its root x, from the elimination G it was built on.
+Eigen::Matrix3d essential_at(const Chart& chart, const Eigen::Matrix<double, 6, 9>& G, const double* x) {
+  Eigen::Matrix<double, 9, 1> m;
+  for (int k = 0; k < 9; ++k) {
+    double value = 1.0;
+    for (int v = 0; v < 4; ++v)
+      for (int e = 0; e < chart.g_monomials[k][v]; ++e) value *= x[v];
+    m(k) = value;
+  }
+  const Eigen::Matrix<double, 6, 1> g = G * m;
   Eigen::Matrix3d E;
-  E << -g[0].evaluate(x), -g[1].evaluate(x), -g[5].evaluate(x), -g[2].evaluate(x), -g[3].evaluate(x), 0.0, 0.0,
-      0.0, 0.0;
+  E << -g(0), -g(1), -g(5), -g(2), -g(3), 0.0, 0.0, 0.0, 0.0;
   for (int k = 0; k < 4; ++k) E((5 + k) / 3, (5 + k) % 3) = chart.own[k] < 0 ? 1.0 : x[chart.own[k]];
   return E;
 }
 
 // Eqs 20-22 for E (row-major, entries of either chart) and λ: the epipolar
 // remainder λ E13 + g5, det E and the nine entries of 2 E Eᵀ E - trace(E Eᵀ) E.
-std::vector<Polynomial> essential_system(const std::vector<Polynomial>& E, const Polynomial& lambda,
-                                         const Polynomial& g5) {
-  std::vector<Polynomial> out = {lambda * E[2] + g5, poly::det3(E.data())};
-  std::vector<Polynomial> EEt;
+std::vector<Polynomial> essential_system(TermAccumulator& acc, const std::vector<SparsePolynomial>& E,
+                                         const SparsePolynomial& lambda, const SparsePolynomial& g5) {
+  std::vector<Polynomial> out;
+  acc.add_product(lambda, E[2]);
+  acc.add(g5);
+  out.push_back(acc.take_dense());
+  // det E by its first row's cofactors.
+  const int cofactor[3][4] = {{4, 8, 5, 7}, {5, 6, 3, 8}, {3, 7, 4, 6}};
+  SparsePolynomial minors[3];
+  for (int j = 0; j < 3; ++j) {
+    acc.add_product(E[cofactor[j][0]], E[cofactor[j][1]]);
+    acc.add_product(E[cofactor[j][2]], E[cofactor[j][3]], -1.0);
+    minors[j] = acc.take();
+  }
+  for (int j = 0; j < 3; ++j) acc.add_product(E[j], minors[j]);
+  out.push_back(acc.take_dense());
+  SparsePolynomial EEt[9];
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      EEt.push_back(E[3 * i] * E[3 * j] + E[3 * i + 1] * E[3 * j + 1] + E[3 * i + 2] * E[3 * j + 2]);
-  const Polynomial trace = EEt[0] + EEt[4] + EEt[8];
+    for (int j = i; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) acc.add_product(E[3 * i + k], E[3 * j + k]);
+      EEt[3 * i + j] = acc.take();
+      EEt[3 * j + i] = EEt[3 * i + j];
+    }
+  acc.add(EEt[0]);
+  acc.add(EEt[4]);
+  acc.add(EEt[8]);
+  const SparsePolynomial trace = acc.take();
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      // The sparse factor (an entry of E, at most 9 terms) first: Polynomial
-      // products loop over the left factor's nonzero terms.
-      out.push_back(2.0 * (E[j] * EEt[3 * i] + E[3 + j] * EEt[3 * i + 1] + E[6 + j] * EEt[3 * i + 2]) -
-                    E[3 * i + j] * trace);
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) acc.add_product(E[3 * k + j], EEt[3 * i + k], 2.0);
+      acc.add_product(E[3 * i + j], trace, -1.0);
+      out.push_back(acc.take_dense());
+    }
   return out;
 }
 
-std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Polynomial>& g) {
-  return essential_system(essential_matrix(chart, g), Polynomial::variable(chart.space, 3), g[4]);
+// The accumulator of the chart's space, one per thread.
+TermAccumulator& accumulator(const Chart& chart) {
+  static thread_local TermAccumulator e33(chart_e33().space), e32(chart_e32().space);
+  return &chart == &chart_e33() ? e33 : e32;
+}
+
+std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<SparsePolynomial>& g) {
+  return essential_system(accumulator(chart), essential_matrix(chart, g), SparsePolynomial::variable(chart.space, 3),
+                          g[4]);
 }
 
 // The problem's number of solutions (seed §4.2.1), the most one call returns.
@@ -182,6 +230,8 @@ double translation_fit(const Points2& x1, const Points2& x2, Eigen::Vector3d* t,
 // whether every |r_i| ends below kMotionResidual, and E = [t]× R in *E.
 constexpr int kMotionIterations = 20;
 constexpr double kMotionResidual = 1e-8;
+// Newton stops once every |r_i| is at round-off (of the order-1 entries of u1, u2, E).
+constexpr double kMotionConverged = 1e-15;
 // A box's solutions hold the Newton motion when one is within this of its
 // canonical E and (relative) λ: polished roots are at round-off, so a box root
 // further off than this marks a template solved at a loss of precision.
@@ -208,7 +258,7 @@ bool motion_from_translation(const Points2& x1, const Points2& x2, Eigen::Vector
       J.block<1, 3>(i, 3) = v.cross(u2.cross(t)).transpose();
       J(i, 6) = s1 * (u2.transpose() * *E)(2) + s2 * (*E * u1)(2);
     }
-    if (iter == kMotionIterations) break;
+    if (iter == kMotionIterations || worst <= kMotionConverged) break;
     J.block<1, 3>(6, 0) = t.transpose();
     const Eigen::Matrix<double, 7, 1> d = J.fullPivLu().solve(-r);
     if (!d.allFinite()) return false;
@@ -285,9 +335,10 @@ enum class ChartChoice { kBest, kE33, kE32, kBoth };
 // (Newton may reach another of the 52 solutions than the true one) E33 = 1 and
 // E32 = 1 beside it (the 39 x 95 box, on short baselines the 294 x 346:
 // kShortBaseline), whose failures E33 = 1 covers; e_l_6pt skips E33 = 1 (and
-// E32 = 1 in the other frame) where the Newton motion exists and the box's
-// E32 = 1 solve is clean (box_solve_clean).
-// Without a motion, a translation fit below kAlsoE32 takes those two.
+// E32 = 1 in the other frame) where the box's E32 = 1 solve is clean
+// (box_solve_clean: no root dropped, and the Newton motion held if there is one).
+// Without a motion, a translation fit below kAlsoE32 takes those two (18 % of
+// bench_solvers.py's generic instances, whose E32 = 1 box solve is clean for 95 %).
 constexpr double kRatioOnlyE32 = 2e-2;
 constexpr double kRatioAlsoE32 = 1.5e-1;
 constexpr double kAlsoE32 = 4e-2;
@@ -383,11 +434,11 @@ bool add_root(Eigen::Matrix3d E, double lambda, const ImageFrame& frame, const P
 int solve_chart(const poly::TemplateSolver& solver, const Chart& chart, const Eigen::Matrix<double, 6, 9>& G,
                  bool reflect, const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
                  RadialSolutions* out) {
-  std::vector<Polynomial> g, eqs;
+  const Eigen::Matrix<double, 6, 9> Gf = reflect ? reflect_first(G) : G;
+  std::vector<Polynomial> eqs;
   {
     const PhaseScope phase(Phase::kReducedSystem);
-    g = g_polynomials(chart, reflect ? reflect_first(G) : G);
-    eqs = reduced_system(chart, g);
+    eqs = reduced_system(chart, g_polynomials(chart, Gf));
   }
   static thread_local std::vector<Eigen::VectorXd> xs;
   xs.clear();
@@ -395,7 +446,7 @@ int solve_chart(const poly::TemplateSolver& solver, const Chart& chart, const Ei
   const PhaseScope phase(Phase::kPolish);
   int dropped = 0;
   for (const Eigen::VectorXd& x : xs) {
-    Eigen::Matrix3d E = essential_at(chart, g, x.data());
+    Eigen::Matrix3d E = essential_at(chart, Gf, x.data());
     if (reflect) E.col(0).swap(E.col(1));
     if (!add_root(E, x(3), frame, x1, x2, polish, solver.spec().dim, out)) ++dropped;
   }
@@ -440,8 +491,9 @@ void solve_box_first(const poly::TemplateSolver& box, const poly::TemplateSolver
 // `solver32`: of E32 = 1 alone, after `beside33` when the chart rule found a
 // motion and the baseline is not short; `beside33`: of E32 = 1 beside E33 = 1,
 // and `beside_short` in its place on short baselines (kShortBaseline) and for
-// the other frame of E32 = 1 alone. With `box33`, a clean `beside33` solve
-// (kRatioAlsoE32) replaces E33 = 1 and the other frame's solve.
+// the other frame of E32 = 1 alone (after `beside33`, as in the first frame).
+// With `box33`, a clean `beside33` solve (kRatioAlsoE32) replaces E33 = 1 and
+// the other frame's solve.
 int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Points2& x1, const Points2& x2,
                bool polish, RadialSolutions* out, const poly::TemplateSolver& solver32 = e32_solver(),
                const poly::TemplateSolver& beside33 = e32_box_solver(),
@@ -468,18 +520,25 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     }
     const poly::TemplateSolver* beside = short_baseline ? &beside_short : &beside33;
     const bool reflect = charts.frame == kE31Frame;
-    bool clean_beside = false;  // E32 = 1 on the box beside E33 = 1, clean and with a Newton motion
+    bool clean_beside = false;  // E32 = 1 on the box beside E33 = 1, clean
+    // E32 = 1 alone, in either frame: box first (solve_box_first).
+    const bool alone_box_first = charts.choice != ChartChoice::kBoth && !short_baseline && charts.moved;
     if (charts.choice == ChartChoice::kBoth) {
       const int dropped = solve_chart(*beside, chart_e32(), G, reflect, frame, x1, x2, polish, out);
-      clean_beside = box33 != nullptr && !short_baseline && charts.moved && box_solve_clean(dropped, charts, *out);
-    } else if (!short_baseline && charts.moved) {
+      clean_beside = box33 != nullptr && !short_baseline && box_solve_clean(dropped, charts, *out);
+    } else if (alone_box_first) {
       solve_box_first(beside33, solver32, chart_e32(), charts, G, reflect, frame, x1, x2, polish, out);
     } else {
       solve_chart(solver32, chart_e32(), G, reflect, frame, x1, x2, polish, out);
     }
     const poly::TemplateSolver& other = charts.choice == ChartChoice::kBoth ? *beside : beside_short;
-    if (charts.other_frame != 0 && !clean_beside)
-      solve_chart(other, chart_e32(), G, charts.other_frame == kE31Frame, frame, x1, x2, polish, out);
+    const bool other_reflect = charts.other_frame == kE31Frame;
+    if (charts.other_frame != 0 && !clean_beside) {
+      if (alone_box_first)
+        solve_box_first(beside33, other, chart_e32(), charts, G, other_reflect, frame, x1, x2, polish, out);
+      else
+        solve_chart(other, chart_e32(), G, other_reflect, frame, x1, x2, polish, out);
+    }
     if (charts.choice == ChartChoice::kE32 || clean_beside) return static_cast<int>(out->size());
   }
   if (box33 != nullptr)
