@@ -2,8 +2,8 @@
 // it must reach the root to round-off (it solves with the exact Jacobian, each
 // partial derivative formed from the terms' powers in one pass), and from the
 // root it must stay there. poly::TermAccumulator (sparse_polynomial.h) against
-// the dense Polynomial arithmetic: the same sums of products, and a product
-// past the space's degree refused. Seeded: the same numbers on every run.
+// the dense Polynomial arithmetic: the same sums of products and determinants,
+// and a product past the space's degree refused. Seeded: the same numbers on every run.
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -110,7 +110,16 @@ void test_sparse_products_match_dense() {
     const Polynomial want = (a * b + 2.0 * (c * d) - e) * f;
     for (int i = 0; i < s.size(); ++i) worst = std::max(worst, std::abs(got[i] - want[i]));
   }
-  std::printf("TermAccumulator: largest difference to the dense products %.1e\n", worst);
+  // det3 on the sparse terms against det3 of polynomial.h, entries of degree <= 3.
+  for (int k = 0; k < 100; ++k) {
+    std::vector<Polynomial> dense(9, Polynomial(s));
+    std::vector<SparsePolynomial> sparse(9);
+    for (int e = 0; e < 9; ++e) random_pair(s, 3, 8, rng, &dense[e], &sparse[e]);
+    const Polynomial got = radialinit::poly::det3(acc, sparse.data());
+    const Polynomial want = radialinit::poly::det3(dense.data());
+    for (int i = 0; i < s.size(); ++i) worst = std::max(worst, std::abs(got[i] - want[i]));
+  }
+  std::printf("TermAccumulator: largest difference to the dense products and det3 %.1e\n", worst);
   CHECK(worst < 1e-12, "sparse and dense products differ by %.1e", worst);
   // Degree 5 times degree 5 leaves the degree-9 space: a carry between
   // exponent digits would alias another monomial, so it must throw.

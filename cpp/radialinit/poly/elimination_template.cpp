@@ -267,7 +267,6 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
   }
   UR.triangularView<Eigen::Upper>().solveInPlace(TR);
 
-  std::vector<int> basis(dim);
   M->resize(dim, dim);
   if (!t_.basis_selection) {
     *S = Eigen::MatrixXd::Identity(np, dim);
@@ -290,6 +289,7 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
   Eigen::MatrixXd red = -QR.block(0, r, r, dim);
   QR.topLeftCorner(r, r).triangularView<Eigen::Upper>().solveInPlace(red);
   S->setZero(np, dim);
+  std::vector<int> basis(dim);
   for (int i = 0; i < dim; ++i) {
     basis[i] = perm[r + i];
     (*S)(basis[i], i) = 1.0;

@@ -156,22 +156,6 @@ bool RealEigenpairs::compute(const Eigen::MatrixXd& M) {
 }
 
 Eigen::VectorXd RealEigenpairs::eigenvector(double mu) const {
-  Eigen::VectorXd y = hessenberg_eigenvector(mu);
-  // y <- Q y, Q = H_0 ... H_{n-2}, H_k = I - tau_k v_k v_kᵀ with
-  // v_k = (0, ..., 0, 1, essential_k) from row k + 1 (Eigen's packed storage).
-  const int n = static_cast<int>(y.size());
-  const Eigen::MatrixXd& packed = hessenberg_.packedMatrix();
-  const Eigen::VectorXd& tau = hessenberg_.householderCoefficients();
-  for (int k = n - 2; k >= 0; --k) {
-    const int m = n - k - 2;
-    const double s = tau(k) * (y(k + 1) + packed.col(k).tail(m).dot(y.tail(m)));
-    y(k + 1) -= s;
-    y.tail(m) -= s * packed.col(k).tail(m);
-  }
-  return y;
-}
-
-Eigen::VectorXd RealEigenpairs::hessenberg_eigenvector(double mu) const {
   const int n = static_cast<int>(H_.rows());
   // LU of H - mu I with partial pivoting between neighbouring rows (Hessenberg);
   // a zero pivot (mu exactly an eigenvalue) is replaced by a tiny one. Only the
@@ -207,14 +191,24 @@ Eigen::VectorXd RealEigenpairs::hessenberg_eigenvector(double mu) const {
       if (swapped[k]) std::swap(y(k), y(k + 1));
       y(k + 1) -= A(k + 1, k) * y(k);
     }
-    const Eigen::VectorXd rhs = y;
+    rhs_ = y;
     A.triangularView<Eigen::Upper>().solveInPlace(y);
     // A defective or exact eigenvalue can grow y past the range of doubles:
     // then again, rescaling as it grows.
-    if (!y.allFinite()) y = scaled_back_substitution(A, rhs);
+    if (!y.allFinite()) y = scaled_back_substitution(A, rhs_);
     const double norm = y.norm();
     if (!(norm > 0.0) || !std::isfinite(norm)) break;
     y /= norm;
+  }
+  // Back to M's coordinates: y <- Q y, Q = H_0 ... H_{n-2}, H_k = I - tau_k v_k v_kᵀ
+  // with v_k = (0, ..., 0, 1, essential_k) from row k + 1 (Eigen's packed storage).
+  const Eigen::MatrixXd& packed = hessenberg_.packedMatrix();
+  const Eigen::VectorXd& tau = hessenberg_.householderCoefficients();
+  for (int k = n - 2; k >= 0; --k) {
+    const int m = n - k - 2;
+    const double s = tau(k) * (y(k + 1) + packed.col(k).tail(m).dot(y.tail(m)));
+    y(k + 1) -= s;
+    y.tail(m) -= s * packed.col(k).tail(m);
   }
   return y;
 }

@@ -26,9 +26,6 @@ class RealEigenpairs {
   Eigen::VectorXd eigenvector(double mu) const;
 
  private:
-  // The same vector in H's coordinates (M's is Q times it).
-  Eigen::VectorXd hessenberg_eigenvector(double mu) const;
-
   using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg_;
   // The Hessenberg matrix, kept for the inverse iteration, and that
@@ -36,6 +33,7 @@ class RealEigenpairs {
   // back-substitution run along contiguous memory.
   RowMatrix H_;
   mutable RowMatrix lu_;
+  mutable Eigen::VectorXd rhs_;  // a step's right-hand side, kept for the overflow fallback
   mutable std::vector<char> swapped_;
   Eigen::VectorXcd values_;
   double scale_ = 0.0;  // Frobenius norm of H

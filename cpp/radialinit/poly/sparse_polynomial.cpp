@@ -82,4 +82,17 @@ Polynomial TermAccumulator::take_dense() {
   return out;
 }
 
+Polynomial det3(TermAccumulator& acc, const SparsePolynomial* m) {
+  // Column j's cofactor of the first row: m[a] m[b] - m[c] m[d].
+  const int cofactor[3][4] = {{4, 8, 5, 7}, {5, 6, 3, 8}, {3, 7, 4, 6}};
+  SparsePolynomial minors[3];
+  for (int j = 0; j < 3; ++j) {
+    acc.add_product(m[cofactor[j][0]], m[cofactor[j][1]]);
+    acc.add_product(m[cofactor[j][2]], m[cofactor[j][3]], -1.0);
+    minors[j] = acc.take();
+  }
+  for (int j = 0; j < 3; ++j) acc.add_product(m[j], minors[j]);
+  return acc.take_dense();
+}
+
 }  // namespace radialinit::poly

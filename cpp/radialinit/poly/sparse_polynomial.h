@@ -46,4 +46,9 @@ class TermAccumulator {
   int degree_ = 0;
 };
 
+// Determinant of a 3x3 matrix of SparsePolynomials (row-major m[0..8]), by
+// its first row's cofactors: det3 of polynomial.h on the sparse terms. `acc`
+// must be empty and over the space of m; it is left empty.
+Polynomial det3(TermAccumulator& acc, const SparsePolynomial* m);
+
 }  // namespace radialinit::poly

@@ -134,16 +134,7 @@ std::vector<Polynomial> essential_system(TermAccumulator& acc, const std::vector
   acc.add_product(lambda, E[2]);
   acc.add(g5);
   out.push_back(acc.take_dense());
-  // det E by its first row's cofactors.
-  const int cofactor[3][4] = {{4, 8, 5, 7}, {5, 6, 3, 8}, {3, 7, 4, 6}};
-  SparsePolynomial minors[3];
-  for (int j = 0; j < 3; ++j) {
-    acc.add_product(E[cofactor[j][0]], E[cofactor[j][1]]);
-    acc.add_product(E[cofactor[j][2]], E[cofactor[j][3]], -1.0);
-    minors[j] = acc.take();
-  }
-  for (int j = 0; j < 3; ++j) acc.add_product(E[j], minors[j]);
-  out.push_back(acc.take_dense());
+  out.push_back(poly::det3(acc, E.data()));
   SparsePolynomial EEt[9];
   for (int i = 0; i < 3; ++i)
     for (int j = i; j < 3; ++j) {
@@ -520,25 +511,24 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     }
     const poly::TemplateSolver* beside = short_baseline ? &beside_short : &beside33;
     const bool reflect = charts.frame == kE31Frame;
-    bool clean_beside = false;  // E32 = 1 on the box beside E33 = 1, clean
-    // E32 = 1 alone, in either frame: box first (solve_box_first).
+    // E32 = 1 on `stable` in a frame; alone, with a motion and not on a short
+    // baseline, on the box first (solve_box_first), in either frame.
     const bool alone_box_first = charts.choice != ChartChoice::kBoth && !short_baseline && charts.moved;
+    const auto solve_e32 = [&](const poly::TemplateSolver& stable, bool in_reflected) {
+      if (alone_box_first)
+        solve_box_first(beside33, stable, chart_e32(), charts, G, in_reflected, frame, x1, x2, polish, out);
+      else
+        solve_chart(stable, chart_e32(), G, in_reflected, frame, x1, x2, polish, out);
+    };
+    bool clean_beside = false;  // E32 = 1 on the box beside E33 = 1, clean
     if (charts.choice == ChartChoice::kBoth) {
       const int dropped = solve_chart(*beside, chart_e32(), G, reflect, frame, x1, x2, polish, out);
       clean_beside = box33 != nullptr && !short_baseline && box_solve_clean(dropped, charts, *out);
-    } else if (alone_box_first) {
-      solve_box_first(beside33, solver32, chart_e32(), charts, G, reflect, frame, x1, x2, polish, out);
     } else {
-      solve_chart(solver32, chart_e32(), G, reflect, frame, x1, x2, polish, out);
+      solve_e32(solver32, reflect);
     }
     const poly::TemplateSolver& other = charts.choice == ChartChoice::kBoth ? *beside : beside_short;
-    const bool other_reflect = charts.other_frame == kE31Frame;
-    if (charts.other_frame != 0 && !clean_beside) {
-      if (alone_box_first)
-        solve_box_first(beside33, other, chart_e32(), charts, G, other_reflect, frame, x1, x2, polish, out);
-      else
-        solve_chart(other, chart_e32(), G, other_reflect, frame, x1, x2, polish, out);
-    }
+    if (charts.other_frame != 0 && !clean_beside) solve_e32(other, charts.other_frame == kE31Frame);
     if (charts.choice == ChartChoice::kE32 || clean_beside) return static_cast<int>(out->size());
   }
   if (box33 != nullptr)
