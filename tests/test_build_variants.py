@@ -14,7 +14,7 @@ from radialinit import _core, solvers
 PUBLIC = ["f_l1l2_9pt", "f_l1l2_16pt", "f_l1l2_12pt", "f_l_9pt", "e_l_6pt", "f_l_8pt"]
 VARIANTS = ["f_l1l2_9pt_unscaled", "f_l1l2_9pt_small", "f_l1l2_9pt_std", "e_l_6pt_unpolished", "e_l_6pt_std", "e_l_6pt_tuned",
             "e_l_6pt_seed", "f_l_8pt_unscaled", "f_l_8pt_unpolished", "f_l_8pt_std", "f_l_8pt_chart33",
-            "f_l_8pt_chart32", "f_l1l2_9pt_chart33", "f_l1l2_9pt_small_chart32", "e_l_6pt_chart33",
+            "f_l_8pt_chart32", "f_l1l2_9pt_chart33", "f_l1l2_9pt_small_chart32", "f_l1l2_9pt_stable_chart32", "e_l_6pt_chart33",
             "e_l_6pt_chart32", "e_l_6pt_small_chart32", "e_l_6pt_both_chart32", "e_l_6pt_box",
             "e_l_6pt_box_chart33", "f_l1l2_9pt_seed",
             "f_l_8pt_box"]

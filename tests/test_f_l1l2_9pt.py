@@ -92,3 +92,33 @@ def test_degenerate_input_returns_finite():
     for x in cases:
         for s in solvers.f_l1l2_9pt(x, rng.random((9, 2))) + solvers.f_l1l2_9pt(x, x):
             assert np.isfinite(s.F).all() and np.isfinite([s.lambda1, s.lambda2]).all()
+
+
+def test_second_chart_returns_only_solutions_of_the_sample():
+    """Pure translations (F33 = 0) solve in F32 = 1, first on its 68 x 101
+    support box, whose 33 eigenpairs hold 9 spurious ones: they must not come
+    back. A returned (F, λ1, λ2) fits the sample when |u2ᵀ F u1| relative to
+    the lifted points' norms and |det F| are below 1e-8 (the solver's check of
+    a redundant template's roots, solution_set.h). Measured on these 100
+    instances: 3 of 1082 returned solutions miss it, all three from the
+    485 x 461 (whose roots are not checked) and the same with F32 = 1 on the
+    485 x 461 alone (f_l1l2_9pt_stable_chart32, 3 of 1070). Unchecked, the
+    box's real spurious roots (3.4 a solve on 300 generic instances) would be
+    about a quarter of them. The true one is among them for every instance."""
+    from radialinit.division import lift
+    from test_translation_charts import translating_pair
+
+    rng = np.random.default_rng(21)
+    misfits, returned, found = 0, 0, 0
+    for _ in range(100):
+        x1, x2, M, lam1, lam2 = translating_pair(9, rng, False, False)
+        sols = solvers.f_l1l2_9pt(x1, x2)
+        for s in sols:
+            u1, u2 = lift(x1, s.lambda1), lift(x2, s.lambda2)
+            r = np.abs(np.einsum("ij,jk,ik->i", u2, s.F, u1))
+            r /= np.linalg.norm(u1, axis=1) * np.linalg.norm(u2, axis=1)
+            misfits += max(np.max(r), abs(np.linalg.det(s.F))) > 1e-8
+        returned += len(sols)
+        found += any(abs(s.lambda1 - lam1) < 1e-8 and abs(s.lambda2 - lam2) < 1e-8 for s in sols)
+    assert misfits <= 0.01 * returned, (misfits, returned)
+    assert found == 100

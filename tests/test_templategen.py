@@ -132,6 +132,16 @@ def test_f_l1l2_9pt_template_inside_its_grown_support():
         template.build(plain, eqs)
 
 
+def test_f_l1l2_9pt_f32_template_inside_its_grown_support():
+    """F32 = 1's support box: the equations inside their support grown by
+    F33·λ1, F31 and F33 (68 x 101, action 1/λ2, 33 = 24 + 9 eigenpairs)."""
+    t, _ = generated("f_l1l2_9pt_f32")["f_l1l2_9pt_f32_box"]
+    assert t.shape == (68, 101) and (t.num_e, t.num_r, t.num_p, t.dim) == (4, 36, 61, 33)
+    assert t.action_variable == 3 and t.action_power == -1
+    eqs = gen_templates.instance(gen_templates.problem_module("f_l1l2_9pt_f32"))
+    assert set(t.columns) <= set(template.support_box(eqs, ((0, 1, 1, 0), (1, 0, 0, 0), (0, 1, 0, 0))))
+
+
 @pytest.mark.parametrize("problem", ["f_l_8pt", "f_l_8pt_f32"])
 def test_f_l_8pt_templates_inside_the_support(problem):
     """Both charts of f_l_8pt inside their own 39 monomials: 19 x 39 (the size

@@ -23,6 +23,7 @@ int main() {
       {"f_l_8pt_chart33", {-12.0, 0.04}},   {"f_l_8pt_chart32", {-12.0, 0.04}},
       {"f_l_8pt_box", {-12.0, 0.04}},
       {"f_l1l2_9pt_chart33", {-10.0, 0.05}}, {"f_l1l2_9pt_small_chart32", {-10.0, 0.05}},
+      {"f_l1l2_9pt_stable_chart32", {-10.0, 0.05}},
       {"f_l1l2_9pt_seed", {-10.0, 0.05}},
       {"e_l_6pt_chart33", {-12.0, 0.1}},    {"e_l_6pt_chart32", {-12.0, 0.1}},
       {"e_l_6pt_small_chart32", {-12.0, 0.1}}, {"e_l_6pt_both_chart32", {-12.0, 0.1}},

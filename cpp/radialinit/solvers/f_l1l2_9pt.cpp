@@ -11,7 +11,10 @@
 // where that estimate is not determined, both charts solve (kNearDegenerate).
 // F33 = 1 solves on the 88 x 104 template inside its support box (27
 // eigenpairs for 24 solutions: the spurious ones fit no sample and are
-// dropped), near a plane or a pure rotation on the seed's 383 x 352.
+// dropped), near a plane or a pure rotation on the seed's 383 x 352. F32 = 1
+// solves on its 68 x 101 support box (33 eigenpairs) where that solve looks
+// whole (f32_box_solve_whole), else and near a plane or a pure rotation on
+// its 485 x 461.
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -30,6 +33,7 @@
 #include "radialinit/templates/f_l1l2_9pt.h"
 #include "radialinit/templates/f_l1l2_9pt_box.h"
 #include "radialinit/templates/f_l1l2_9pt_f32.h"
+#include "radialinit/templates/f_l1l2_9pt_f32_box.h"
 #if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/f_l1l2_9pt_f32_small.h"
 #include "radialinit/templates/f_l1l2_9pt_small.h"
@@ -279,8 +283,10 @@ bool eliminate_for_f32(const Points2& y1, const Points2& y2, const Eigen::Matrix
 constexpr std::size_t kMaxSolutions = 24;
 
 // The solutions of the chart's system for G in `frame`, appended to *out
-// (those not in it already, at most kMaxSolutions in all: solution_set.h).
-void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const Eigen::Matrix<double, 9, 7>& G,
+// (those not in it already, at most kMaxSolutions in all: solution_set.h);
+// returns how many of the template's real roots were dropped (not finite, or
+// spurious: they fit no sample).
+int solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const Eigen::Matrix<double, 9, 7>& G,
                     const ImageFrame& frame, const CoordinateScale& scale, const Points2& x1, const Points2& x2,
                     RadialSolutions* out) {
   std::vector<Polynomial> g, eqs;
@@ -294,6 +300,7 @@ void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, cons
   solver.solve(eqs, &xs);
   const PhaseScope phase(Phase::kPolish);
   const poly::NewtonPolisher newton(eqs);
+  int dropped = 0;
   for (Eigen::VectorXd& x : xs) {
     newton.polish(x.data(), 4);
     // Eq 13: back-substitution of the eliminated entries.
@@ -304,11 +311,46 @@ void solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, cons
     // Scaled back, a solution of far-out coordinates (ρ ≪ 1 or ≫ 1) can overflow.
     F = scale.matrix(frame.undo(F));
     const double l1 = scale.lambda(x(2)), l2 = scale.lambda(x(3));
-    if (!F.allFinite() || !std::isfinite(l1) || !std::isfinite(l2)) continue;
+    if (!F.allFinite() || !std::isfinite(l1) || !std::isfinite(l2)) {
+      ++dropped;
+      continue;
+    }
     const RadialSolution sol{canonical_matrix(F), frame.swap ? l2 : l1, frame.swap ? l1 : l2};
-    if (spurious(sol, x1, x2, solver.spec().dim, kMaxSolutions)) continue;
+    if (spurious(sol, x1, x2, solver.spec().dim, kMaxSolutions)) {
+      ++dropped;
+      continue;
+    }
     append_new(sol, x1, x2, kMaxSolutions, out);
   }
+  return dropped;
+}
+
+// Whether a support-box solve of F32 = 1 can stand: it kept some roots, an
+// even number (the real solutions of a real system of 24 come with the
+// complex ones in conjugate pairs, so a root lost to round-off leaves an odd
+// count), and it dropped no more than the template's spurious eigenpairs
+// (dim - 24). On bench_solvers.py's generic instances 11 % of the box
+// solves fail this and go to the 485 x 461; of those that pass, 1 in 10 000
+// instances lost its true root (README, "Session 15").
+bool f32_box_solve_whole(const RadialSolutions& roots, int dropped, int template_dim) {
+  return !roots.empty() && roots.size() % 2 == 0 && dropped <= template_dim - static_cast<int>(kMaxSolutions);
+}
+
+// F32 = 1 on `box` (the 68 x 101 support box: fast, but it loses roots on a
+// few instances) where given and whole, else on `stable`.
+void solve_f32_box_first(const poly::TemplateSolver* box, const poly::TemplateSolver& stable,
+                         const Eigen::Matrix<double, 9, 7>& G, const ImageFrame& frame, const CoordinateScale& scale,
+                         const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  if (box != nullptr) {
+    static thread_local RadialSolutions trial;
+    trial.clear();
+    const int dropped = solve_in_chart(chart_f32(), *box, G, frame, scale, x1, x2, &trial);
+    if (f32_box_solve_whole(trial, dropped, box->spec().dim)) {
+      for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
+      return;
+    }
+  }
+  solve_in_chart(chart_f32(), stable, G, frame, scale, x1, x2, out);
 }
 
 enum class ChartChoice { kBest, kF33 };  // kF33: the chart F33 = 1 alone (benchmark variants)
@@ -323,9 +365,11 @@ const poly::TemplateSolver& near_degenerate_f33_solver() {
 }
 
 // `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h);
-// `f32_solver`: the template of the chart F32 = 1.
-int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const poly::TemplateSolver& f32_solver,
-               const Points2& x1, const Points2& x2, bool rescale, RadialSolutions* out) {
+// `f32_solver`: the stable template of the chart F32 = 1, and `f32_box` (or
+// null) its support box, tried first except near a plane or a pure rotation.
+int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const poly::TemplateSolver* f32_box,
+               const poly::TemplateSolver& f32_solver, const Points2& x1, const Points2& x2, bool rescale,
+               RadialSolutions* out) {
   out->clear();
   const CoordinateScale scale(x1, x2, rescale);
   const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
@@ -363,7 +407,7 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
       const PhaseScope phase(Phase::kElimination);
       eliminated = eliminate_for_f32(y1, y2, d.F, &frame32, &G32);
     }
-    if (eliminated) solve_in_chart(chart_f32(), f32_solver, G32, frame32, scale, x1, x2, out);
+    if (eliminated) solve_f32_box_first(both ? nullptr : f32_box, f32_solver, G32, frame32, scale, x1, x2, out);
   }
   return static_cast<int>(out->size());
 }
@@ -380,39 +424,48 @@ const poly::TemplateSolver& f32_solver() {
   return solver;
 }
 
+const poly::TemplateSolver& f32_box_solver() {
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32_box::data(), chart_f32().space);
+  return solver;
+}
+
 }  // namespace
 
 int f_l1l2_9pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kBest, f32_solver(), x1, x2, true, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, &f32_box_solver(), f32_solver(), x1, x2, true, out);
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
 int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kBest, f32_solver(), x1, x2, false, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, &f32_box_solver(), f32_solver(), x1, x2, false, out);
 }
 
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_std::data(), chart_f33().space);
-  return solve_with(solver, ChartChoice::kF33, f32_solver(), x1, x2, true, out);  // the template alone
+  return solve_with(solver, ChartChoice::kF33, nullptr, f32_solver(), x1, x2, true, out);  // the template alone
 }
 
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_small::data(), chart_f33().space);
-  return solve_with(solver, ChartChoice::kF33, f32_solver(), x1, x2, true, out);  // the template alone
+  return solve_with(solver, ChartChoice::kF33, nullptr, f32_solver(), x1, x2, true, out);  // the template alone
 }
 
 int f_l1l2_9pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(near_degenerate_f33_solver(), ChartChoice::kF33, f32_solver(), x1, x2, true, out);
+  return solve_with(near_degenerate_f33_solver(), ChartChoice::kF33, nullptr, f32_solver(), x1, x2, true, out);
 }
 
 int f_l1l2_9pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kF33, f32_solver(), x1, x2, true, out);
+  return solve_with(f33_solver(), ChartChoice::kF33, nullptr, f32_solver(), x1, x2, true, out);
+}
+
+int f_l1l2_9pt_stable_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  return solve_with(f33_solver(), ChartChoice::kBest, nullptr, f32_solver(), x1, x2, true, out);
 }
 
 int f_l1l2_9pt_small_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32_small::data(), chart_f32().space);
-  return solve_with(f33_solver(), ChartChoice::kBest, solver, x1, x2, true, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, nullptr, solver, x1, x2, true, out);
 }
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS

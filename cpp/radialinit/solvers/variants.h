@@ -19,8 +19,10 @@ int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_small(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_seed(const Points2& x1, const Points2& x2, RadialSolutions* out);
 // f_l1l2_9pt_chart33: always the chart F33 = 1 (the solver before its second
-// chart); _small_chart32: the chart F32 = 1 on the reduced f_l1l2_9pt_f32_small template.
+// chart); _small_chart32: the chart F32 = 1 on the reduced f_l1l2_9pt_f32_small template;
+// _stable_chart32: F32 = 1 always on its 485 x 461 (no support box first: session 14's solver).
 int f_l1l2_9pt_chart33(const Points2& x1, const Points2& x2, RadialSolutions* out);
+int f_l1l2_9pt_stable_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
 int f_l1l2_9pt_small_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out);
 
 // e_l_6pt variants: _unpolished: without the final Gauss-Newton steps; _std: fixed

@@ -17,8 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import zp
 from ..poly import Poly, det3, monomials_upto
-from ..template import Variant
+from ..template import Variant, support_box_variant
 from .f_l1l2_9pt import random_g
 
 NAME = "f_l1l2_9pt_f32"
@@ -64,4 +65,17 @@ def variants() -> list[Variant]:
         chart_variant(NAME + "_small", 10, F31, 3, True, caps=caps,
                       doc="chart F32 = 1 with F33 l1 l2 in the block: the same expansion reduced by greedy row "
                           "removal, basis selected from P (benchmark-only: f_l1l2_9pt_small_chart32)"),
+        box_variant(NAME + "_box"),
     ]
+
+
+def box_variant(name: str) -> Variant:
+    """The template inside the support box grown by F33·λ1, F31 and F33: 68 x 101
+    with 1/λ2 as the action, 33 eigenpairs for the 24 solutions (a redundant
+    solving set). No growth by up to four monomials of degree <= 2 reduces with
+    fewer than 33 (README, session 10). It loses roots on a few instances; the
+    solver falls back to the 485 x 461 there."""
+    return support_box_variant(name, equations(np.random.default_rng(0), zp.DEFAULT_PRIME), L2, -1, 33,
+                               "the equations inside their support box grown by F33 l1, F31 and F33, action "
+                               "1/l2, 33 eigenpairs for 24 solutions",
+                               grow=((0, 1, 1, 0), (1, 0, 0, 0), (0, 1, 0, 0)))
