@@ -72,9 +72,10 @@ def variants() -> list[Variant]:
 def box_variant(name: str) -> Variant:
     """The template inside the support box grown by F33·λ1, F31 and F33: 68 x 101
     with 1/λ2 as the action, 33 eigenpairs for the 24 solutions (a redundant
-    solving set). No growth by up to four monomials of degree <= 2 reduces with
-    fewer than 33 (README, session 10). It loses roots on a few instances; the
-    solver falls back to the 485 x 461 there."""
+    solving set), the best of the growths by up to four monomials of degree
+    <= 2 (none reduces with 30 or fewer; README, session 10). It loses roots on
+    a few instances; the solver falls back to the 485 x 461 there
+    (f32_box_solve_whole in solvers/f_l1l2_9pt.cpp)."""
     return support_box_variant(name, equations(np.random.default_rng(0), zp.DEFAULT_PRIME), L2, -1, 33,
                                "the equations inside their support box grown by F33 l1, F31 and F33, action "
                                "1/l2, 33 eigenpairs for 24 solutions",
