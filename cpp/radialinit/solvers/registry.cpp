@@ -11,7 +11,7 @@ const std::vector<SolverInfo>& solver_table() {
   // {name, num_points, least_squares, max_solutions, essential, single_lambda, fn, doc}
   static const std::vector<SolverInfo> table = {
       {"f_l1l2_9pt", 9, false, 24, false, false, f_l1l2_9pt,
-       "F + lambda1 + lambda2, minimal 9-point Groebner-basis solver (seed 4.1): F33 = 1 on the 88x104 template inside its support box; F32 = 1 (the 68x101 support box; the 485x461 template where that solve is not whole, and near a plane or a pure rotation) where F33 is small, both near a plane or a pure rotation"},
+       "F + lambda1 + lambda2, minimal 9-point Groebner-basis solver (seed 4.1): F33 = 1 on the 88x104 template inside its support box; F32 = 1 where F33 is small (the 68x101 support box, the 485x461 template where that solve is not whole); both charts near a plane or a pure rotation, then on the 383x352 and the 485x461"},
 #if RADIALINIT_BENCHMARK_VARIANTS
       {"f_l1l2_9pt_unscaled", 9, false, 24, false, false, f_l1l2_9pt_unscaled,
        "f_l1l2_9pt without the per-instance rescaling of the coordinates; for benchmarking"},
