@@ -17,11 +17,12 @@ beside the best one-parameter division fit of the lens over the same pixels
 (the floor of any ``SIMPLE_DIVISION`` calibration). ``--final-model`` is our
 start's final camera model (``radialinit.final_model``); ``--colmap-fisheye``
 adds COLMAP's own ``OPENCV_FISHEYE`` start (f = 1.2·max(w, h), no prior) on the
-same features. The images are read where they are (``boofcv_theta_fisheye``:
-its 18 verified group-A images, linked into a temporary folder); nothing is
-copied into the project.
+same features. The images are read where they are (``boofcv``: the 18 verified
+group-A images of ``boofcv_theta_fisheye``, linked into a temporary folder;
+``boofcv_all``: its whole folder of 48, two boards, evaluated on those 18);
+nothing is copied into the project. ``models``: the images of each model.
 
-    python scripts/bench_realdata.py [--threads 2] [--sets boofcv babelcalib] [--seed 0]
+    python scripts/bench_realdata.py [--threads 2] [--sets boofcv boofcv_all babelcalib] [--seed 0]
         [--refine-principal-point | --no-refine-principal-point] [--final-model auto] [--colmap-fisheye]
         [--json out.json]
 """
@@ -52,6 +53,11 @@ SETS = {
     "boofcv": {"dir": "boofcv_theta_fisheye", "images": "images/chessboard", "camera": "chessboard",
                "kb4": "chessboard_kb4_fit", "division": "chessboard_division_fit_le90deg",
                "only": lambda name, pose: pose.get("verified", False)},
+    # The whole folder (48 images: two boards, chessboard/ and square_grid/), read where it is;
+    # the poses are the verified chessboard images'.
+    "boofcv_all": {"dir": "boofcv_theta_fisheye", "images": "images", "gt_prefix": "chessboard/",
+                   "camera": "chessboard", "kb4": "chessboard_kb4_fit", "division": "chessboard_division_fit_le90deg",
+                   "only": lambda name, pose: pose.get("verified", False)},
     "babelcalib": {"dir": "babelcalib_ov_cube", "images": "images", "camera": "ov01", "kb4": "ov01",
                    "division": "ov01_division_fit_le90deg", "only": lambda name, pose: True},
 }
@@ -65,7 +71,8 @@ def _lens():
 
 
 def _ground_truth(spec, names, out: Path) -> Path:
-    """The set's poses as a COLMAP text model (camera: its OPENCV_FISHEYE fit), for the pose errors."""
+    """The set's poses as a COLMAP text model (camera: its OPENCV_FISHEYE fit), for the pose errors,
+    its images named as in the reconstruction (``gt_prefix`` + the name in ``poses.json``)."""
     base = REALDATA / spec["dir"]
     cal = json.loads((base / "calibration.json").read_text())["cameras"][spec["kb4"]]
     poses = json.loads((base / "poses.json").read_text())["images"]
@@ -78,7 +85,7 @@ def _ground_truth(spec, names, out: Path) -> Path:
         T = np.asarray(poses[name]["cam_from_world"], float)
         x, y, z, w = (float(v) for v in pycolmap.Rotation3d(T[:3, :3]).quat)
         tx, ty, tz = (float(v) for v in T[:3, 3])
-        lines += [f"{i} {w!r} {x!r} {y!r} {z!r} {tx!r} {ty!r} {tz!r} 1 {name}", ""]
+        lines += [f"{i} {w!r} {x!r} {y!r} {z!r} {tx!r} {ty!r} {tz!r} 1 {spec.get('gt_prefix', '')}{name}", ""]
     (out / "images.txt").write_text("\n".join(lines) + "\n")
     (out / "points3D.txt").write_text("")
     return out
@@ -129,12 +136,15 @@ def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, ref
     base = REALDATA / spec["dir"]
     poses = json.loads((base / "poses.json").read_text())["images"]
     names = sorted((n for n, p in poses.items() if spec["only"](n, p)), key=lambda n: (len(n), n))
-    image_dir = work / f"{key}_images"
-    image_dir.mkdir(parents=True, exist_ok=True)
-    for n in names:
-        link = image_dir / n
-        if not link.exists():
-            link.symlink_to(base / spec["images"] / n)
+    if "gt_prefix" in spec:
+        image_dir = base / spec["images"]  # the whole folder; compare writes to work / key only
+    else:
+        image_dir = work / f"{key}_images"
+        image_dir.mkdir(parents=True, exist_ok=True)
+        for n in names:
+            link = image_dir / n
+            if not link.exists():
+                link.symlink_to(base / spec["images"] / n)
     gt = _ground_truth(spec, names, work / f"{key}_gt")
     cal_json = base / "calibration.json"
     true_cam = lens.load_camera(cal_json, spec["camera"], convention="colmap")
@@ -149,6 +159,8 @@ def run_set(key: str, work: Path, threads: int, seed: int, max_theta: float, ref
     for method, r in rep["methods"].items():
         row = {"registered": f"{r['num_registered_images']}/{r['num_images']}",
                "num_registered_images": r["num_registered_images"], "runtime_s": r["runtime_s"],
+               "models": [m["num_registered_images"] for m in
+                          json.loads((work / key / method / "summary.json").read_text())["models"]],
                "fallback": r["init"].get("fallback")}
         sparse = work / key / method / "sparse" / "0"
         if sparse.is_dir():
@@ -170,14 +182,15 @@ def _fmt(v, spec):
 
 def print_table(results: dict) -> None:
     print(f"{'set':12s} {'method':18s} {'registered':>10s} {'rot med °':>9s} {'centre rel':>10s} "
-          f"{'ray mean °':>10s} {'ray med °':>9s}  camera")
+          f"{'ray mean °':>10s} {'ray med °':>9s} {'models':>8s}  camera")
     for key, rows in results.items():
         for method, r in rows.items():
             if method.startswith("_"):
                 continue
             print(f"{key:12s} {method:18s} {r.get('registered', '-'):>10s} "
                   f"{_fmt(r.get('rotation_error_deg_median'), '9.3f')} {_fmt(r.get('centre_error_rel_median'), '10.4f')} "
-                  f"{_fmt(r.get('ray_angle_error_deg_mean'), '10.3f')} {_fmt(r.get('ray_angle_error_deg_median'), '9.3f')}  "
+                  f"{_fmt(r.get('ray_angle_error_deg_mean'), '10.3f')} {_fmt(r.get('ray_angle_error_deg_median'), '9.3f')} "
+                  f"{'+'.join(map(str, r.get('models', []))) or '-':>8s}  "
                   f"{r.get('camera', '')}" + (f"  (fallback: {r['fallback']})" if r.get("fallback") else ""))
         print(f"{key:12s} (all three methods in {rows['_runtime_s']:.0f} s)")
 

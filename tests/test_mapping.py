@@ -1,19 +1,17 @@
 """Mapping: the guarded refinement that frees the intrinsics after mapping."""
 
 import copy
-from pathlib import Path
 
 import numpy as np
 import pycolmap
 import pytest
 
 from radialinit import mapping, report
-from radialinit.database import extract_and_match, open_database, quiet_colmap, reverify_pairs, write_cameras
+from radialinit.database import extract_and_match, open_database, quiet_colmap
 from radialinit.start import choose_initial_pair, seed_reconstruction
+from room_data import ROOM, verified_room_database
 from wrong_tracks import with_coherent_wrong_tracks
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
-ROOM = EXAMPLE / "room_division"
 THREADS = 2
 
 quiet_colmap()
@@ -23,11 +21,7 @@ quiet_colmap()
 def room_model(tmp_path_factory):
     """Six room images mapped with the true camera held; returns (model, cache, options)."""
     db = tmp_path_factory.mktemp("mapping_room") / "database.db"
-    extract_and_match(db, ROOM / "images", [f"room_{i:02d}.jpg" for i in range(2, 8)], num_threads=THREADS)
-    cam = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
-    cam.camera_id = 1
-    write_cameras(db, [cam])
-    reverify_pairs(db, THREADS, compute_relative_pose=True)
+    cam = verified_room_database(db, [f"room_{i:02d}.jpg" for i in range(2, 8)], THREADS)
     po = mapping.pipeline_options(THREADS, 0, ROOM / "images", [cam], refine_intrinsics=False)
     cache, manager = seed_reconstruction(db, choose_initial_pair(db), po)
     (model,) = mapping.continue_mapping(cache, manager, po)

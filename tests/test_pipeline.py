@@ -112,6 +112,7 @@ def test_end_to_end_outputs_on_disk(courtyard_report):
         assert rec.num_reg_images() == summary["num_registered_images"]
     init = json.loads((out / "radial" / "summary.json").read_text())["init"]
     assert len(init["initial_pair"]["pair"]) == 2 and init["initial_pair"]["num_inliers"] > 100
+    assert init["initial_pairs_passed_over"] == []  # the best pair's seed grows
     assert init["robust_refinement"] is False  # no coherent outliers in a rendered static scene
     (cal,) = init["calibration"].values()
     assert cal["trusted"] and cal["num_lambda_pairs"] >= 5 and cal["num_focal_pairs"] >= 3

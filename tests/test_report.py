@@ -250,3 +250,11 @@ def test_radial_profile_of_the_upgraded_and_the_division_models():
                           params=[200, 200, 320, 240] + [0] * 12)
     r, theta = report.radial_profile(tan)
     assert theta.max() < 90.0 and r.max() > 250.0
+
+
+def test_init_text_says_which_pairs_were_passed_over():
+    pair = {"pair": ["b.jpg", "c.jpg"], "num_inliers": 271, "tri_angle_deg": 11.3}
+    grown = report._init_text({"initial_pair": pair, "initial_pairs_passed_over": []})
+    assert "Initial pair b.jpg / c.jpg: 271 inliers" in grown and "passed over" not in grown
+    passed = report._init_text({"initial_pair": pair, "initial_pairs_passed_over": [{"pair": ["a.jpg", "b.jpg"]}] * 6})
+    assert "6 pairs with more inliers or parallax passed over" in passed

@@ -2,18 +2,16 @@
 the reconstruction seeded with its verified pose."""
 
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pycolmap
 import pytest
 
 from radialinit import start
-from radialinit.database import extract_and_match, quiet_colmap, reverify_pairs, write_cameras
+from radialinit.database import quiet_colmap
 from radialinit.mapping import continue_mapping, pipeline_options
+from room_data import ROOM, verified_room_database
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "example_data"
-ROOM = EXAMPLE / "room_division"
 THREADS = 2
 
 quiet_colmap()
@@ -43,12 +41,7 @@ def test_triangulation_angles():
 def room_db(tmp_path_factory):
     """Four room images, verified with the true camera (exact division model) and relative poses."""
     db = tmp_path_factory.mktemp("start_room") / "database.db"
-    extract_and_match(db, ROOM / "images", ["room_03.jpg", "room_04.jpg", "room_05.jpg", "room_06.jpg"],
-                      num_threads=THREADS)
-    cam = pycolmap.Camera(model="SIMPLE_DIVISION", width=640, height=480, params=[300.0, 320.0, 240.0, -0.36])
-    cam.camera_id = 1
-    write_cameras(db, [cam])
-    reverify_pairs(db, THREADS, compute_relative_pose=True)
+    verified_room_database(db, ["room_03.jpg", "room_04.jpg", "room_05.jpg", "room_06.jpg"], THREADS)
     return db
 
 
@@ -88,3 +81,77 @@ def test_seed_reconstruction_keeps_the_pair_and_pose(room_db, tmp_path):
     models = continue_mapping(cache, manager, po)
     assert models[0].num_reg_images() == 4
     assert list(models[0].camera(1).params) == [300.0, 320.0, 240.0, -0.36]  # held during mapping
+
+
+def _isolate(database, image_ids) -> None:
+    """Delete every match and verified match between ``image_ids`` and the other images."""
+    with pycolmap.Database.open(database) as d:
+        others = [im.image_id for im in d.read_all_images() if im.image_id not in image_ids]
+        for i in image_ids:
+            for j in others:
+                if d.exists_matches(i, j):
+                    d.delete_matches(i, j)
+                if d.exists_two_view_geometry(i, j):
+                    d.delete_two_view_geometry(i, j)
+
+
+@pytest.fixture(scope="module")
+def isolated_pair_db(tmp_path_factory):
+    """Six room images verified with the true camera, the best initial pair cut off from the other
+    four: its seed has the pair's own tracks only, and no third image can register on them."""
+    db = tmp_path_factory.mktemp("start_isolated") / "database.db"
+    verified_room_database(db, [f"room_{i:02d}.jpg" for i in range(2, 8)], THREADS)
+    best = start.choose_initial_pair(db)
+    _isolate(db, (best.image_id1, best.image_id2))
+    return db, best
+
+
+def _options(db):
+    with pycolmap.Database.open(db) as d:
+        cams = d.read_all_cameras()
+    return pipeline_options(THREADS, 0, ROOM / "images", cams, refine_intrinsics=False)
+
+
+def _ids(pair) -> list:
+    return [pair.image_id1, pair.image_id2]
+
+
+def test_rank_initial_pairs_orders_by_bound_then_inliers(room_db):
+    ranked = start.rank_initial_pairs(room_db, min_inliers=100)
+    assert ranked and _ids(ranked[0]) == _ids(start.choose_initial_pair(room_db, min_inliers=100))
+    assert len({tuple(_ids(p)) for p in ranked}) == len(ranked)
+    keys = [(start.TRI_ANGLE_STEPS_DEG.index(p.min_tri_angle_deg), -p.num_inliers) for p in ranked]
+    assert keys == sorted(keys)
+    assert all(p.num_inliers >= 100 and p.tri_angle_deg >= p.min_tri_angle_deg for p in ranked)
+
+
+def test_a_seed_that_cannot_grow_is_passed_over(isolated_pair_db, tmp_path):
+    src, isolated = isolated_pair_db
+    db = tmp_path / "database.db"
+    shutil.copyfile(src, db)
+    ranked = start.rank_initial_pairs(db)
+    assert _ids(ranked[0]) == _ids(isolated)  # still the best pair by inliers and parallax
+    po = _options(db)
+    # Seeded as before, the best pair stays a model of its own two images.
+    cache, manager = start.seed_reconstruction(db, isolated, po)
+    stuck = [m for m in continue_mapping(cache, manager, po) if isolated.image_id1 in m.reg_image_ids()]
+    assert [m.num_reg_images() for m in stuck] == [2]
+
+    init, cache, manager, rejected = start.seed_that_grows(db, ranked, po)
+    assert _ids(init) != _ids(isolated)
+    assert rejected[0]["image_ids"] == _ids(isolated) and "registered no third image" in rejected[0]["reason"]
+    assert sorted(manager.get(0).reg_image_ids()) == sorted(_ids(init))  # the probe's third image is undone
+    models = continue_mapping(cache, manager, po)
+    assert set(_ids(init)) <= set(models[0].reg_image_ids()) and models[0].num_reg_images() == 4
+    with pycolmap.Database.open(src) as a, pycolmap.Database.open(db) as b:
+        assert a.num_inlier_matches() == b.num_inlier_matches()  # seeding reads the database only
+
+
+def test_when_no_seed_grows_the_best_pair_is_kept(isolated_pair_db, tmp_path):
+    src, isolated = isolated_pair_db
+    po = _options(src)
+    init, _, manager, rejected = start.seed_that_grows(src, [isolated], po)
+    assert _ids(init) == _ids(isolated) and rejected == []
+    assert sorted(manager.get(0).reg_image_ids()) == sorted(_ids(isolated))
+    with pytest.raises(start.ReconstructionError, match="no initial pair"):
+        start.seed_that_grows(src, [], po)

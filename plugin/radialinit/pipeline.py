@@ -35,7 +35,7 @@ from radialinit.mapping import (colmap_mapping, continue_mapping, has_coherent_o
                                refine_choosing_principal_points, refine_with_guard, without_coherent_outliers)
 from radialinit.outputs import MethodResult, check_output_dir, staged_output, write_result
 from radialinit.progress import spinner
-from radialinit.start import choose_initial_pair, seed_reconstruction
+from radialinit.start import rank_initial_pairs, seed_that_grows
 
 log = logging.getLogger(__name__)
 
@@ -246,13 +246,14 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
     cams = [cal.camera() for cal in calib.values()]
     with _step("start and incremental mapping, intrinsics held", timings):
         try:
-            init, cache, models = _held_mapping(database, image_dir, opts, cams, cancellation_token)
+            init, cache, models, rejected = _held_mapping(database, image_dir, opts, cams, cancellation_token)
         except ReconstructionError as e:
             return _fallback(database, image_dir, opts, info, f"seeding failed: {e}"), info, votes
     if init is None:
         return _fallback(database, image_dir, opts, info, "no verified pair with enough inliers and parallax"), \
             info, votes
     info["initial_pair"] = init.to_dict()
+    info["initial_pairs_passed_over"] = rejected
     if not models:
         return _fallback(database, image_dir, opts, info, "mapping from our initial pair registered nothing"), \
             info, votes
@@ -309,20 +310,23 @@ def _refine(models, cache, options, calib: dict, opts: ReconstructOptions, info:
 
 def _held_mapping(database, image_dir, opts: ReconstructOptions, cameras, cancellation_token=None):
     """``cameras`` written, every pair re-verified with them, the initial pair
-    chosen and seeded, incremental mapping with the intrinsics held. Returns
-    ``(initial_pair, database_cache, models)``; ``(None, None, [])`` when no
-    pair qualifies; raises ReconstructionError when seeding fails."""
+    chosen and seeded (the best pair whose seed grows), incremental mapping
+    with the intrinsics held. Returns ``(initial_pair, database_cache, models,
+    rejected)``, ``rejected`` the better pairs passed over and why;
+    ``(None, None, [], [])`` when no pair qualifies; raises
+    ReconstructionError when seeding fails."""
     write_cameras(database, cameras)
     reverify_pairs(database, opts.num_threads, opts.seed, cancellation_token, compute_relative_pose=True,
                    show_progress=opts.show_progress)
-    init = choose_initial_pair(database, opts.min_pair_inliers)
-    if init is None:
-        return None, None, []
-    log.info("initial pair %s / %s: %d inliers, median triangulation angle %.1f deg", *init.image_names,
-             init.num_inliers, init.tri_angle_deg)
+    candidates = rank_initial_pairs(database, opts.min_pair_inliers)
+    if not candidates:
+        return None, None, [], []
     po = pipeline_options(opts.num_threads, opts.seed, image_dir, cameras, refine_intrinsics=False)
-    cache, manager = seed_reconstruction(database, init, po)
-    return init, cache, continue_mapping(cache, manager, po, opts.show_progress)
+    init, cache, manager, rejected = seed_that_grows(database, candidates, po)
+    log.info("initial pair %s / %s: %d inliers, median triangulation angle %.1f deg%s", *init.image_names,
+             init.num_inliers, init.tri_angle_deg,
+             f" ({len(rejected)} better pairs passed over: their seeds did not grow)" if rejected else "")
+    return init, cache, continue_mapping(cache, manager, po, opts.show_progress), rejected
 
 
 def _settle_ambiguities(database, image_dir, opts: ReconstructOptions, calib: dict, info: dict,
@@ -338,7 +342,7 @@ def _settle_ambiguities(database, image_dir, opts: ReconstructOptions, calib: di
         trial_db = Path(database).with_name(f"lambda_trial_{k}.db")
         shutil.copyfile(database, trial_db)
         try:
-            _, _, models = _held_mapping(trial_db, image_dir, replace(opts, show_progress=False),
+            _, _, models, _ = _held_mapping(trial_db, image_dir, replace(opts, show_progress=False),
                                          [cal.camera() for cal in cand.values()], cancellation_token)
         except ReconstructionError:
             models = []

@@ -616,5 +616,8 @@ def _init_text(init: dict) -> str:
         f"camera {cid}: lambda_n {c['lambda_n']:.3f} ({c['num_lambda_pairs']} pairs), f {c['focal']:.1f} px "
         f"({c['num_focal_pairs']} pairs), pp from the {c['principal_point_source']}"
         for cid, c in init.get("calibration", {}).items() if c.get("trusted"))
+    passed = init.get("initial_pairs_passed_over") or []
+    passed_text = f" ({len(passed)} pairs with more inliers or parallax passed over: their seeds did not grow)" \
+        if passed else ""
     return (f"{cams}. Initial pair {pair['pair'][0]} / {pair['pair'][1]}: {pair['num_inliers']} inliers, "
-            f"median triangulation angle {pair['tri_angle_deg']:.1f} deg")
+            f"median triangulation angle {pair['tri_angle_deg']:.1f} deg{passed_text}")

@@ -10,6 +10,7 @@ angle; the angle bound is relaxed step by step when no pair reaches it.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,10 +19,14 @@ import pycolmap
 from radialinit.database import open_database
 from radialinit.errors import ReconstructionError
 
-__all__ = ["InitialPair", "choose_initial_pair", "seed_reconstruction", "TRI_ANGLE_STEPS_DEG"]
+log = logging.getLogger(__name__)
+
+__all__ = ["InitialPair", "rank_initial_pairs", "choose_initial_pair", "seed_reconstruction", "seed_that_grows",
+           "TRI_ANGLE_STEPS_DEG"]
 
 TRI_ANGLE_STEPS_DEG = (16.0, 8.0, 4.0, 2.0)
 MIN_SEED_POINTS = 50  # multi-view points the seed needs before it takes two-view tracks too
+MAX_SEEDS = 20  # initial pairs tried for a seed that grows (a seed costs about 10 ms on 48 images)
 POSED_CONFIGS = ("CALIBRATED", "UNCALIBRATED", "PLANAR", "PLANAR_OR_PANORAMIC")  # with a translation
 
 
@@ -98,26 +103,81 @@ def _unit(v) -> np.ndarray:
     return v / np.linalg.norm(v, axis=1, keepdims=True)
 
 
+def rank_initial_pairs(database, min_inliers: int = 100, tri_angle_steps=TRI_ANGLE_STEPS_DEG) -> list[InitialPair]:
+    """Every verified pair with at least ``min_inliers``, best first: those
+    whose median triangulation angle reaches the first bound of
+    ``tri_angle_steps`` by inliers, then those reaching the next bound, …"""
+    rows, names = _verified_pairs(database)
+    ranked, taken = [], set()
+    for bound in tri_angle_steps:
+        ok = [r for r in rows if r[2] >= min_inliers and r[3] >= bound and (r[0], r[1]) not in taken]
+        for id1, id2, n, angle, R, t in sorted(ok, key=lambda r: (-r[2], -r[3], r[0], r[1])):
+            ranked.append(InitialPair(id1, id2, (names[id1], names[id2]), n, angle, bound, R, t))
+            taken.add((id1, id2))
+    return ranked
+
+
 def choose_initial_pair(database, min_inliers: int = 100, tri_angle_steps=TRI_ANGLE_STEPS_DEG) -> InitialPair | None:
     """The verified pair with the most inliers whose median triangulation angle
     reaches the first reachable bound of ``tri_angle_steps``; None if none does."""
-    rows, names = _verified_pairs(database)
-    for bound in tri_angle_steps:
-        ok = [r for r in rows if r[2] >= min_inliers and r[3] >= bound]
-        if ok:
-            id1, id2, n, angle, R, t = max(ok, key=lambda r: (r[2], r[3], -r[0], -r[1]))
-            return InitialPair(id1, id2, (names[id1], names[id2]), n, angle, bound, R, t)
-    return None
+    ranked = rank_initial_pairs(database, min_inliers, tri_angle_steps)
+    return ranked[0] if ranked else None
 
 
-def seed_reconstruction(database, init: InitialPair, options: pycolmap.IncrementalPipelineOptions):
+def seed_reconstruction(database, init: InitialPair, options: pycolmap.IncrementalPipelineOptions, cache=None):
     """Register ``init``'s pair with its verified pose and the database cameras
     through ``IncrementalMapper``, triangulate, run a global BA. Returns
     ``(database_cache, reconstruction_manager)`` for
     :func:`radialinit.mapping.continue_mapping`; raises ReconstructionError if
     too little triangulates."""
+    cache = cache if cache is not None else _database_cache(database, options)
+    manager, mapper = _seeded(cache, init, options)
+    mapper.end_reconstruction(False)
+    return cache, manager
+
+
+def seed_that_grows(database, candidates: list[InitialPair], options: pycolmap.IncrementalPipelineOptions,
+                    max_seeds: int = MAX_SEEDS):
+    """The first of ``candidates`` (best first) whose seed registers a third
+    image, seeded. A pair can have many inliers and parallax and still share
+    too few points with the other images (the two-view tracks of a pair seen
+    by nothing else): COLMAP would keep its seed as a two-image model and
+    grow the main model from a start of its own. Returns ``(initial_pair,
+    database_cache, reconstruction_manager, rejected)``, ``rejected`` saying
+    why each pair before it was passed over; when none of the first
+    ``max_seeds`` grows, the first that seeds, flagged in ``rejected``.
+    Raises ReconstructionError when none seeds."""
+    cache = _database_cache(database, options)
+    rejected, fallback = [], None
+    for init in candidates[:max_seeds]:
+        try:
+            manager, mapper = _seeded(cache, init, options)
+        except ReconstructionError as e:
+            rejected.append({**init.to_dict(), "reason": str(e)})
+            continue
+        num_points, grows = mapper.reconstruction.num_points3D(), _registers_another_image(mapper, options)
+        mapper.end_reconstruction(True)  # the probe's third image is COLMAP's to register, in its own loop
+        if grows:
+            return (init, *seed_reconstruction(database, init, options, cache), rejected)
+        rejected.append({**init.to_dict(), "reason": f"its seed ({num_points} points) registered no third image"})
+        fallback = fallback or init
+    if fallback is None:
+        raise ReconstructionError("; ".join(f"{'/'.join(r['pair'])}: {r['reason']}" for r in rejected)
+                                  or "no initial pair to seed")
+    log.warning("no seed of the first %d initial pairs registers a third image: starting from %s / %s",
+                len(rejected), *fallback.image_names)
+    return (fallback, *seed_reconstruction(database, fallback, options, cache),
+            [r for r in rejected if r["image_ids"] != [fallback.image_id1, fallback.image_id2]])
+
+
+def _database_cache(database, options: pycolmap.IncrementalPipelineOptions):
     with open_database(database) as db:
-        cache = pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
+        return pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
+
+
+def _seeded(cache, init: InitialPair, options: pycolmap.IncrementalPipelineOptions):
+    """``(manager, mapper)`` with ``init``'s pair registered, triangulated and
+    adjusted, its reconstruction still open in the mapper."""
     manager = pycolmap.ReconstructionManager()
     rec = manager.get(manager.add())
     mapper = pycolmap.IncrementalMapper(cache)
@@ -141,5 +201,11 @@ def seed_reconstruction(database, init: InitialPair, options: pycolmap.Increment
         raise ReconstructionError(f"the initial pair triangulated only {rec.num_points3D()} points")
     mapper.adjust_global_bundle(mapper_options, options.get_global_bundle_adjustment())
     mapper.filter_points(mapper_options)
-    mapper.end_reconstruction(False)
-    return cache, manager
+    return manager, mapper
+
+
+def _registers_another_image(mapper, options: pycolmap.IncrementalPipelineOptions) -> bool:
+    """Whether COLMAP's next step, registering an image on the seed's points, succeeds."""
+    mapper_options = options.get_mapper()
+    return any(mapper.register_next_image(mapper_options, image_id)
+               for image_id in mapper.find_next_images(mapper_options, False))
