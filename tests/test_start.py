@@ -137,21 +137,20 @@ def test_a_seed_that_cannot_grow_is_passed_over(isolated_pair_db, tmp_path):
     stuck = [m for m in continue_mapping(cache, manager, po) if isolated.image_id1 in m.reg_image_ids()]
     assert [m.num_reg_images() for m in stuck] == [2]
 
-    init, cache, manager, rejected = start.seed_that_grows(db, ranked, po)
+    init, _, models, passed_over = start.map_from_a_seed_that_grows(db, ranked, po)
     assert _ids(init) != _ids(isolated)
-    assert rejected[0]["image_ids"] == _ids(isolated) and "registered no third image" in rejected[0]["reason"]
-    assert sorted(manager.get(0).reg_image_ids()) == sorted(_ids(init))  # the probe's third image is undone
-    models = continue_mapping(cache, manager, po)
+    assert passed_over[0]["image_ids"] == _ids(isolated) and passed_over[0]["reason"] == "its model ended with 2 images"
     assert set(_ids(init)) <= set(models[0].reg_image_ids()) and models[0].num_reg_images() == 4
     with pycolmap.Database.open(src) as a, pycolmap.Database.open(db) as b:
-        assert a.num_inlier_matches() == b.num_inlier_matches()  # seeding reads the database only
+        assert a.num_inlier_matches() == b.num_inlier_matches()  # mapping reads the database only
 
 
-def test_when_no_seed_grows_the_best_pair_is_kept(isolated_pair_db, tmp_path):
+def test_when_no_seed_grows_the_first_mapping_is_kept(isolated_pair_db):
     src, isolated = isolated_pair_db
     po = _options(src)
-    init, _, manager, rejected = start.seed_that_grows(src, [isolated], po)
-    assert _ids(init) == _ids(isolated) and rejected == []
-    assert sorted(manager.get(0).reg_image_ids()) == sorted(_ids(isolated))
+    init, _, models, passed_over = start.map_from_a_seed_that_grows(src, [isolated], po)
+    assert _ids(init) == _ids(isolated) and passed_over == []
+    assert [sorted(m.reg_image_ids()) for m in models if isolated.image_id1 in m.reg_image_ids()] == \
+        [sorted(_ids(isolated))]
     with pytest.raises(start.ReconstructionError, match="no initial pair"):
-        start.seed_that_grows(src, [], po)
+        start.map_from_a_seed_that_grows(src, [], po)

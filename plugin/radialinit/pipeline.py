@@ -31,11 +31,11 @@ from radialinit.database import (CAMERA_MODES, FeatureOptions, prepare_database,
                                  some_names, usable_images, write_cameras)
 from radialinit.errors import ReconstructionError
 from radialinit.final_model import check_final_model, upgrade_models
-from radialinit.mapping import (colmap_mapping, continue_mapping, has_coherent_outliers, pipeline_options,
+from radialinit.mapping import (colmap_mapping, has_coherent_outliers, pipeline_options,
                                refine_choosing_principal_points, refine_with_guard, without_coherent_outliers)
 from radialinit.outputs import MethodResult, check_output_dir, staged_output, write_result
 from radialinit.progress import spinner
-from radialinit.start import rank_initial_pairs, seed_that_grows
+from radialinit.start import map_from_a_seed_that_grows, rank_initial_pairs
 
 log = logging.getLogger(__name__)
 
@@ -246,14 +246,14 @@ def _radial_mapping(database, image_dir, opts: ReconstructOptions, cancellation_
     cams = [cal.camera() for cal in calib.values()]
     with _step("start and incremental mapping, intrinsics held", timings):
         try:
-            init, cache, models, rejected = _held_mapping(database, image_dir, opts, cams, cancellation_token)
+            init, cache, models, passed_over = _held_mapping(database, image_dir, opts, cams, cancellation_token)
         except ReconstructionError as e:
             return _fallback(database, image_dir, opts, info, f"seeding failed: {e}"), info, votes
     if init is None:
         return _fallback(database, image_dir, opts, info, "no verified pair with enough inliers and parallax"), \
             info, votes
     info["initial_pair"] = init.to_dict()
-    info["initial_pairs_passed_over"] = rejected
+    info["initial_pairs_passed_over"] = passed_over
     if not models:
         return _fallback(database, image_dir, opts, info, "mapping from our initial pair registered nothing"), \
             info, votes
@@ -312,7 +312,7 @@ def _held_mapping(database, image_dir, opts: ReconstructOptions, cameras, cancel
     """``cameras`` written, every pair re-verified with them, the initial pair
     chosen and seeded (the best pair whose seed grows), incremental mapping
     with the intrinsics held. Returns ``(initial_pair, database_cache, models,
-    rejected)``, ``rejected`` the better pairs passed over and why;
+    passed_over)``, ``passed_over`` the better pairs and why;
     ``(None, None, [], [])`` when no pair qualifies; raises
     ReconstructionError when seeding fails."""
     write_cameras(database, cameras)
@@ -322,11 +322,11 @@ def _held_mapping(database, image_dir, opts: ReconstructOptions, cameras, cancel
     if not candidates:
         return None, None, [], []
     po = pipeline_options(opts.num_threads, opts.seed, image_dir, cameras, refine_intrinsics=False)
-    init, cache, manager, rejected = seed_that_grows(database, candidates, po)
+    init, cache, models, passed_over = map_from_a_seed_that_grows(database, candidates, po, opts.show_progress)
     log.info("initial pair %s / %s: %d inliers, median triangulation angle %.1f deg%s", *init.image_names,
              init.num_inliers, init.tri_angle_deg,
-             f" ({len(rejected)} better pairs passed over: their seeds did not grow)" if rejected else "")
-    return init, cache, continue_mapping(cache, manager, po, opts.show_progress), rejected
+             f" ({len(passed_over)} better pairs passed over: their seeds did not grow)" if passed_over else "")
+    return init, cache, models, passed_over
 
 
 def _settle_ambiguities(database, image_dir, opts: ReconstructOptions, calib: dict, info: dict,

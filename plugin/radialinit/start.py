@@ -10,6 +10,7 @@ angle; the angle bound is relaxed step by step when no pair reaches it.
 
 from __future__ import annotations
 
+import copy
 import logging
 from dataclasses import dataclass
 
@@ -18,15 +19,16 @@ import pycolmap
 
 from radialinit.database import open_database
 from radialinit.errors import ReconstructionError
+from radialinit.mapping import continue_mapping
 
 log = logging.getLogger(__name__)
 
-__all__ = ["InitialPair", "rank_initial_pairs", "choose_initial_pair", "seed_reconstruction", "seed_that_grows",
-           "TRI_ANGLE_STEPS_DEG"]
+__all__ = ["InitialPair", "rank_initial_pairs", "choose_initial_pair", "seed_reconstruction",
+           "map_from_a_seed_that_grows", "TRI_ANGLE_STEPS_DEG"]
 
 TRI_ANGLE_STEPS_DEG = (16.0, 8.0, 4.0, 2.0)
 MIN_SEED_POINTS = 50  # multi-view points the seed needs before it takes two-view tracks too
-MAX_SEEDS = 20  # initial pairs tried for a seed that grows (a seed costs about 10 ms on 48 images)
+MAX_SEEDS = 5  # initial pairs mapped from before the first one's mapping is kept
 POSED_CONFIGS = ("CALIBRATED", "UNCALIBRATED", "PLANAR", "PLANAR_OR_PANORAMIC")  # with a translation
 
 
@@ -128,56 +130,13 @@ def seed_reconstruction(database, init: InitialPair, options: pycolmap.Increment
     """Register ``init``'s pair with its verified pose and the database cameras
     through ``IncrementalMapper``, triangulate, run a global BA. Returns
     ``(database_cache, reconstruction_manager)`` for
-    :func:`radialinit.mapping.continue_mapping`; raises ReconstructionError if
-    too little triangulates."""
-    cache = cache if cache is not None else _database_cache(database, options)
-    manager, mapper = _seeded(cache, init, options)
-    mapper.end_reconstruction(False)
-    return cache, manager
-
-
-def seed_that_grows(database, candidates: list[InitialPair], options: pycolmap.IncrementalPipelineOptions,
-                    max_seeds: int = MAX_SEEDS):
-    """The first of ``candidates`` (best first) whose seed registers a third
-    image, seeded. A pair can have many inliers and parallax and still share
-    too few points with the other images (the two-view tracks of a pair seen
-    by nothing else): COLMAP would keep its seed as a two-image model and
-    grow the main model from a start of its own. Returns ``(initial_pair,
-    database_cache, reconstruction_manager, rejected)``, ``rejected`` saying
-    why each pair before it was passed over; when none of the first
-    ``max_seeds`` grows, the first that seeds, flagged in ``rejected``.
-    Raises ReconstructionError when none seeds."""
-    cache = _database_cache(database, options)
-    rejected, fallback = [], None
-    for init in candidates[:max_seeds]:
-        try:
-            manager, mapper = _seeded(cache, init, options)
-        except ReconstructionError as e:
-            rejected.append({**init.to_dict(), "reason": str(e)})
-            continue
-        num_points, grows = mapper.reconstruction.num_points3D(), _registers_another_image(mapper, options)
-        mapper.end_reconstruction(True)  # the probe's third image is COLMAP's to register, in its own loop
-        if grows:
-            return (init, *seed_reconstruction(database, init, options, cache), rejected)
-        rejected.append({**init.to_dict(), "reason": f"its seed ({num_points} points) registered no third image"})
-        fallback = fallback or init
-    if fallback is None:
-        raise ReconstructionError("; ".join(f"{'/'.join(r['pair'])}: {r['reason']}" for r in rejected)
-                                  or "no initial pair to seed")
-    log.warning("no seed of the first %d initial pairs registers a third image: starting from %s / %s",
-                len(rejected), *fallback.image_names)
-    return (fallback, *seed_reconstruction(database, fallback, options, cache),
-            [r for r in rejected if r["image_ids"] != [fallback.image_id1, fallback.image_id2]])
-
-
-def _database_cache(database, options: pycolmap.IncrementalPipelineOptions):
-    with open_database(database) as db:
-        return pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
-
-
-def _seeded(cache, init: InitialPair, options: pycolmap.IncrementalPipelineOptions):
-    """``(manager, mapper)`` with ``init``'s pair registered, triangulated and
-    adjusted, its reconstruction still open in the mapper."""
+    :func:`radialinit.mapping.continue_mapping` (``cache``, when given, is
+    the database's, reused); raises ReconstructionError if too little
+    triangulates."""
+    if cache is None:
+        with open_database(database) as db:
+            cache = pycolmap.DatabaseCache.create(
+                db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
     manager = pycolmap.ReconstructionManager()
     rec = manager.get(manager.add())
     mapper = pycolmap.IncrementalMapper(cache)
@@ -201,11 +160,55 @@ def _seeded(cache, init: InitialPair, options: pycolmap.IncrementalPipelineOptio
         raise ReconstructionError(f"the initial pair triangulated only {rec.num_points3D()} points")
     mapper.adjust_global_bundle(mapper_options, options.get_global_bundle_adjustment())
     mapper.filter_points(mapper_options)
-    return manager, mapper
+    mapper.end_reconstruction(False)
+    return cache, manager
 
 
-def _registers_another_image(mapper, options: pycolmap.IncrementalPipelineOptions) -> bool:
-    """Whether COLMAP's next step, registering an image on the seed's points, succeeds."""
-    mapper_options = options.get_mapper()
-    return any(mapper.register_next_image(mapper_options, image_id)
-               for image_id in mapper.find_next_images(mapper_options, False))
+def map_from_a_seed_that_grows(database, candidates: list[InitialPair], options: pycolmap.IncrementalPipelineOptions,
+                               show_progress: bool = False, max_seeds: int = MAX_SEEDS):
+    """Seed the best of ``candidates`` and let COLMAP map from it; where the
+    seed's model ends with the pair alone, seed the next. A pair can have many
+    inliers and parallax and still share too few points with the other images
+    (two-view tracks of a pair that nothing else sees): COLMAP then leaves the
+    seed a two-image model and grows the main model from a start of its own.
+    Returns ``(initial_pair, database_cache, models, passed_over)``,
+    ``passed_over`` saying why each better pair was passed over. When none of
+    the first ``max_seeds`` seeds grows, the first mapping is kept (its pair
+    not listed). Raises ReconstructionError when none seeds."""
+    cache, passed_over, first = None, [], None
+    seeded = 0
+    for init in candidates:
+        if seeded == max_seeds:
+            break
+        try:
+            cache, manager = seed_reconstruction(database, init, options, cache)
+        except ReconstructionError as e:
+            passed_over.append({**init.to_dict(), "reason": str(e)})
+            continue
+        seeded += 1
+        seed = manager.get(0)  # the same object once mapped: COLMAP's other models may hold the pair too
+        # After the first mapping, the seed's model alone until it has grown: a seed that does not
+        # grow then costs no second mapping of everything else.
+        models = continue_mapping(cache, manager, options if first is None else _one_model(options), show_progress)
+        size = seed.num_reg_images()
+        if size > 2:
+            if first is not None:
+                models = continue_mapping(cache, manager, options, show_progress)  # models of what is left
+            return init, cache, models, passed_over
+        log.info("the seed of %s / %s did not grow (a model of %d images): trying the next pair",
+                 *init.image_names, size)
+        passed_over.append({**init.to_dict(), "reason": f"its model ended with {size} images"})
+        first = first or (init, models)
+    if first is None:
+        raise ReconstructionError("; ".join(f"{'/'.join(r['pair'])}: {r['reason']}" for r in passed_over)
+                                  or "no initial pair to seed")
+    init, models = first
+    log.warning("no seed of %d initial pairs grew beyond its pair: keeping the first, %s / %s", seeded,
+                *init.image_names)
+    return init, cache, models, [r for r in passed_over if r["image_ids"] != [init.image_id1, init.image_id2]]
+
+
+def _one_model(options: pycolmap.IncrementalPipelineOptions) -> pycolmap.IncrementalPipelineOptions:
+    one = copy.deepcopy(options)
+    one.max_num_models = 1
+    return one
