@@ -5,7 +5,9 @@ After every pair was re-verified with our cameras (which carry a focal prior,
 so COLMAP estimates E on their bearing rays, with our λ), each verified pair
 has a relative pose and a median triangulation angle. The initial pair is the
 one with the most inliers among those that see the scene under a large enough
-angle; the angle bound is relaxed step by step when no pair reaches it.
+angle; the angle bound is relaxed step by step when no pair reaches it. A
+seed whose model COLMAP's mapping leaves at the pair alone is passed over for
+the next pair in that order.
 """
 
 from __future__ import annotations
