@@ -75,10 +75,16 @@ def continue_mapping(cache, manager, options: pycolmap.IncrementalPipelineOption
     return _sorted_models(manager)
 
 
+def database_cache(database, options: pycolmap.IncrementalPipelineOptions):
+    """The database's correspondence graph, as COLMAP's mapping reads it (pairs with
+    at least ``options.min_num_matches`` verified matches)."""
+    with open_database(database) as db:
+        return pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
+
+
 def colmap_mapping(database, options: pycolmap.IncrementalPipelineOptions, show_progress: bool = False):
     """COLMAP's own incremental mapping: its initial pair, pose and camera."""
-    with open_database(database) as db:
-        cache = pycolmap.DatabaseCache.create(db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
+    cache = database_cache(database, options)
     manager = pycolmap.ReconstructionManager()
     pipeline = pycolmap.IncrementalPipeline(options, cache, manager)
     _run_with_progress(pipeline, manager, cache.num_images(), show_progress)

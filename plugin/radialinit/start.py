@@ -21,7 +21,7 @@ import pycolmap
 
 from radialinit.database import open_database
 from radialinit.errors import ReconstructionError
-from radialinit.mapping import continue_mapping
+from radialinit.mapping import continue_mapping, database_cache
 
 log = logging.getLogger(__name__)
 
@@ -136,9 +136,7 @@ def seed_reconstruction(database, init: InitialPair, options: pycolmap.Increment
     the database's, reused); raises ReconstructionError if too little
     triangulates."""
     if cache is None:
-        with open_database(database) as db:
-            cache = pycolmap.DatabaseCache.create(
-                db, pycolmap.DatabaseCacheOptions(min_num_matches=options.min_num_matches))
+        cache = database_cache(database, options)
     manager = pycolmap.ReconstructionManager()
     rec = manager.get(manager.add())
     mapper = pycolmap.IncrementalMapper(cache)
