@@ -3,9 +3,11 @@
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "radialinit/poly/real_eigenpairs.h"
+#include "radialinit/poly/unit_row_chains.h"
 
 namespace py = pybind11;
 
@@ -31,6 +33,24 @@ void bind_poly(py::module_& m) {
       py::arg("M"),
       "Eigenvalues of M (Hessenberg + Francis double-shift QR, no Schur vectors) and a unit "
       "eigenvector per real eigenvalue (inverse iteration): (eigenvalues, real_eigenvalues, vectors).");
+  m.def(
+      "unit_row_chain_eigenvectors",
+      [](const Eigen::MatrixXd& M, const Eigen::VectorXd& mus) {
+        if (M.rows() != M.cols() || M.rows() == 0)
+          throw py::value_error("unit_row_chain_eigenvectors: M must be a non-empty square matrix");
+        if (!M.allFinite() || !mus.allFinite()) throw py::value_error("unit_row_chain_eigenvectors: M and mus must be finite");
+        poly::UnitRowChains chains;
+        if (!chains.build(M))
+          throw py::value_error("unit_row_chain_eigenvectors: M's unit rows form a cycle, or M has too few of them");
+        Eigen::MatrixXd V(M.rows(), mus.size());
+        Eigen::VectorXd v;
+        for (Eigen::Index j = 0; j < mus.size(); ++j)
+          V.col(j) = chains.eigenvector(mus(j), &v) ? v : Eigen::VectorXd::Constant(M.rows(), NAN);
+        return V;
+      },
+      py::arg("M"), py::arg("mus"),
+      "A unit eigenvector of M at each eigenvalue in mus from the chains of M's unit rows "
+      "(unit_row_chains.h); a column of NaN where that method declines.");
 }
 
 }  // namespace radialinit

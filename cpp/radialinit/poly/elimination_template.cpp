@@ -318,8 +318,9 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
 }
 
 bool TemplateSolver::roots(const std::vector<Polynomial>& eqs, Roots* roots) const {
-  Eigen::MatrixXd M;
+  Eigen::MatrixXd& M = roots->M;
   roots->values.clear();
+  roots->chained = false;
   if (!action_matrix(eqs, &M, &roots->S)) return false;
   const PhaseScope phase(Phase::kEigenvalues);
   if (!roots->eigen.compute(M)) return false;
@@ -344,7 +345,9 @@ bool TemplateSolver::roots(const std::vector<Polynomial>& eqs, Roots* roots) con
 
 bool TemplateSolver::solution_at(const Roots& roots, double value, Eigen::VectorXd* x) const {
   const PhaseScope phase(Phase::kRootRecovery);
-  const Eigen::VectorXd v = roots.eigen.eigenvector(t_.action_power == 1 ? value : 1.0 / value);
+  const double mu = t_.action_power == 1 ? value : 1.0 / value;
+  Eigen::VectorXd v;
+  if (!roots.chained || !roots.chains.eigenvector(mu, &v)) v = roots.eigen.eigenvector(mu);
   Eigen::Index big;
   v.cwiseAbs().maxCoeff(&big);
   const Eigen::VectorXd xp = roots.S * (v / v(big));
@@ -360,6 +363,10 @@ int TemplateSolver::solve(const std::vector<Polynomial>& eqs,
                           std::vector<Eigen::VectorXd>* solutions) const {
   static thread_local Roots r;
   if (!roots(eqs, &r)) return 0;
+  {
+    const PhaseScope phase(Phase::kRootRecovery);
+    r.chained = r.chains.build(r.M);
+  }
   int found = 0;
   Eigen::VectorXd x;
   for (const double value : r.values) {

@@ -12,8 +12,8 @@
 // QR of the P-only rows picks the basis among P and expresses the other P
 // monomials in it; the action matrix of the action variable x_a; its
 // eigenvectors (real_eigenpairs.h: eigenvalues by QR iteration, vectors by
-// inverse iteration, only for the real ones) are the basis monomials at the
-// solutions.
+// inverse iteration, only for the real ones; or unit_row_chains.h) are the
+// basis monomials at the solutions.
 #pragma once
 
 #include <Eigen/Dense>
@@ -21,6 +21,7 @@
 
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/poly/real_eigenpairs.h"
+#include "radialinit/poly/unit_row_chains.h"
 
 namespace radialinit {
 
@@ -58,7 +59,10 @@ class TemplateSolver {
   // The two halves of solve(), for a problem that recovers the other unknowns
   // from the action variable's value more cheaply than from an eigenvector.
   struct Roots {
-    RealEigenpairs eigen;   // of the action matrix
+    Eigen::MatrixXd M;      // the action matrix
+    RealEigenpairs eigen;   // of M
+    UnitRowChains chains;   // of M's unit rows, if `chained` (solve() builds them)
+    bool chained = false;
     Eigen::MatrixXd S;      // X_P = S X_B
     std::vector<double> values;  // x_a at its real eigenvalues (one of a near-real pair)
   };

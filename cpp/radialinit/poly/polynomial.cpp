@@ -186,15 +186,16 @@ void NewtonPolisher::powers(const double* x, double* out) const {
   }
 }
 
-double NewtonPolisher::evaluate(const Terms& t, const double* pw, double* gradient) const {
+double NewtonPolisher::evaluate(const Terms& t, const double* pw, double* gradient, double* magnitude) const {
   const int n = nvars_;
   if (gradient != nullptr) std::fill(gradient, gradient + n, 0.0);
-  double sum = 0.0, factor[kMaxVars], prefix[kMaxVars + 1];
+  double sum = 0.0, size = 0.0, factor[kMaxVars], prefix[kMaxVars + 1];
   for (size_t q = 0; q < t.coefficient.size(); ++q) {
     const int* e = &t.exponents[q * n];
     prefix[0] = t.coefficient[q];
     for (int v = 0; v < n; ++v) prefix[v + 1] = prefix[v] * (factor[v] = pw[v * 16 + e[v]]);
     sum += prefix[n];
+    size += std::abs(prefix[n]);
     if (gradient == nullptr) continue;
     // d/dx_v: the product of the other factors (prefix × suffix) times e_v x_v^(e_v - 1).
     double suffix = 1.0;
@@ -203,6 +204,7 @@ double NewtonPolisher::evaluate(const Terms& t, const double* pw, double* gradie
       suffix *= factor[v];
     }
   }
+  *magnitude = size;
   return sum;
 }
 
@@ -213,14 +215,22 @@ void NewtonPolisher::polish(double* x, int iterations) const {
   double pw[16 * kMaxVars];
   Vector xv = Eigen::Map<Vector>(x, n), r(n), rn(n), next(n);
   Matrix J(n, n);
-  // The residual and the Jacobian at xv; the squared residual norm.
+  // The residual and the Jacobian at xv; the squared residual norm. *at_roundoff:
+  // whether every residual is within a few ulps of the sum of its terms' sizes,
+  // where a Newton step has nothing left to correct.
+  bool at_roundoff = false;
   const auto linearize = [&](const Vector& at, Vector* res, Matrix* jac) {
     powers(at.data(), pw);
-    for (int i = 0; i < n; ++i) (*res)(i) = evaluate(eqs_[i], pw, jac != nullptr ? jac->row(i).data() : nullptr);
+    at_roundoff = true;
+    for (int i = 0; i < n; ++i) {
+      double size;
+      (*res)(i) = evaluate(eqs_[i], pw, jac != nullptr ? jac->row(i).data() : nullptr, &size);
+      at_roundoff = at_roundoff && std::abs((*res)(i)) <= kRoundoff * size;
+    }
     return res->squaredNorm();
   };
   double res = linearize(xv, &r, &J);
-  for (int it = 0; it < iterations && res > 0.0; ++it) {
+  for (int it = 0; it < iterations && res > 0.0 && !at_roundoff; ++it) {
     const Vector step = J.partialPivLu().solve(r);
     next = xv - step;
     if (!next.allFinite()) break;
@@ -229,7 +239,7 @@ void NewtonPolisher::polish(double* x, int iterations) const {
     xv = next;
     r = rn;
     res = res_next;
-    if (step.norm() <= 1e-15 * (1.0 + xv.norm())) break;
+    if (at_roundoff || step.norm() <= 1e-15 * (1.0 + xv.norm())) break;
     if (it + 1 < iterations) linearize(xv, &r, &J);
   }
   Eigen::Map<Vector>(x, n) = xv;

@@ -80,6 +80,7 @@ class NewtonPolisher {
   void polish(double* x, int iterations) const;
 
   static constexpr int kMaxVars = 8;
+  static constexpr double kRoundoff = 8.0 * 2.220446049250313e-16;
 
  private:
   struct Terms {  // a polynomial as its nonzero terms, for fast evaluation
@@ -88,12 +89,20 @@ class NewtonPolisher {
   };
   // The value at x (powers: x_v^k at [v * 16 + k]) and, if `gradient` is not
   // null, the partial derivatives, in one pass over the terms.
-  double evaluate(const Terms& t, const double* powers, double* gradient) const;
+  double evaluate(const Terms& t, const double* powers, double* gradient, double* magnitude) const;
   void powers(const double* x, double* out) const;
 
   int nvars_, max_degree_;
   std::vector<Terms> eqs_;
 };
+
+// The monomial x^e at x (exponents e[0..nvars-1], small: repeated products).
+inline double monomial_value(const int* exponents, const double* x, int nvars) {
+  double value = 1.0;
+  for (int v = 0; v < nvars; ++v)
+    for (int e = 0; e < exponents[v]; ++e) value *= x[v];
+  return value;
+}
 
 // Determinant of a 3x3 matrix of polynomials (row-major m[0..8]).
 Polynomial det3(const Polynomial* m);

@@ -113,12 +113,7 @@ std::vector<SparsePolynomial> essential_matrix(const Chart& chart, const std::ve
 // E of the chart at its root x, from the elimination G it was built on.
 Eigen::Matrix3d essential_at(const Chart& chart, const Eigen::Matrix<double, 6, 9>& G, const double* x) {
   Eigen::Matrix<double, 9, 1> m;
-  for (int k = 0; k < 9; ++k) {
-    double value = 1.0;
-    for (int v = 0; v < 4; ++v)
-      for (int e = 0; e < chart.g_monomials[k][v]; ++e) value *= x[v];
-    m(k) = value;
-  }
+  for (int k = 0; k < 9; ++k) m(k) = poly::monomial_value(chart.g_monomials[k], x, 4);
   const Eigen::Matrix<double, 6, 1> g = G * m;
   Eigen::Matrix3d E;
   E << -g(0), -g(1), -g(5), -g(2), -g(3), 0.0, 0.0, 0.0, 0.0;

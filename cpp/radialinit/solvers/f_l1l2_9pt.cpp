@@ -115,6 +115,13 @@ std::vector<Polynomial> g_polynomials(const Chart& chart, const Eigen::Matrix<do
   return g;
 }
 
+// The values at x of the chart's 7 trailing monomials (chart.g_monomials).
+Eigen::Matrix<double, 7, 1> g_monomial_values(const Chart& chart, const double* x) {
+  Eigen::Matrix<double, 7, 1> m;
+  for (int k = 0; k < 7; ++k) m(k) = poly::monomial_value(chart.g_monomials[k], x, 4);
+  return m;
+}
+
 // Eq 14: the degree 2, 3, 3, 5 equations (F32 = 1 with F33λ1λ2 in the block: 3, 3, 3, 5).
 std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Polynomial>& g) {
   const MonomialSpace& s = chart.space;
@@ -147,10 +154,14 @@ DistortionFree undistorted_f(const Points2& x1, const Points2& x2) {
     const Point2 &p = x1[i], &q = x2[i];
     A.row(i) << q(0) * p(0), q(0) * p(1), q(0), q(1) * p(0), q(1) * p(1), q(1), p(0), p(1), 1.0;
   }
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(A, Eigen::ComputeFullV);
-  const Eigen::Matrix<double, 9, 1> f = svd.matrixV().col(8);
-  const Eigen::Matrix<double, 9, 1>& s = svd.singularValues();
-  return {Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data()), s(6) / s(0)};
+  // From the eigenpairs of AᵀA (a third of the SVD's time): squaring the
+  // condition costs digits the chart rule does not use. σ7/σ1 ≥ 1e-3 matters,
+  // and σ_k² is accurate to ~1e-16 σ1².
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(A.transpose() * A);
+  const Eigen::Matrix<double, 9, 1> f = eig.eigenvectors().col(0);
+  const Eigen::Matrix<double, 9, 1> s2 = eig.eigenvalues().cwiseMax(0.0);  // ascending
+  const double ratio = s2(8) > 0.0 ? std::sqrt(s2(2) / s2(8)) : 0.0;
+  return {Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data()), ratio};
 }
 
 // The real points c (|c| = 1) of the plane conics cᵀ C1 c = cᵀ C2 c = 0 (at
@@ -186,10 +197,11 @@ std::vector<Eigen::Vector3d> intersect_conics(const Eigen::Matrix3d& C1, const E
   int degree = 4;
   while (degree > 0 && std::abs(res(degree)) <= 1e-12 * big) --degree;
   if (!(big > 0.0) || degree == 0 || !res.allFinite()) return points;
-  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(degree, degree);
+  using Companion = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;  // no heap
+  Companion companion = Companion::Zero(degree, degree);
   for (int i = 0; i < degree; ++i) companion(0, i) = -res(degree - 1 - i) / res(degree);
   for (int i = 1; i < degree; ++i) companion(i, i - 1) = 1.0;
-  const Eigen::EigenSolver<Eigen::MatrixXd> eig(companion, false);
+  const Eigen::EigenSolver<Companion> eig(companion, false);
   for (int i = 0; i < degree; ++i) {
     const std::complex<double> root = eig.eigenvalues()(i);
     const double x = root.real(), vx = v(0) + v(1) * x, ux = u(0) + x * (u(1) + x * u(2));
@@ -303,10 +315,11 @@ int solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const
   int dropped = 0;
   for (Eigen::VectorXd& x : xs) {
     newton.polish(x.data(), 4);
-    // Eq 13: back-substitution of the eliminated entries.
+    // Eq 13: back-substitution of the eliminated entries, g_i = G.row(i) · m(x).
+    const Eigen::Matrix<double, 7, 1> m = g_monomial_values(chart, x.data());
     Eigen::Matrix3d F;
-    F << -g[0].evaluate(x.data()), -g[1].evaluate(x.data()), -g[5].evaluate(x.data()),
-        -g[2].evaluate(x.data()), -g[3].evaluate(x.data()), -g[7].evaluate(x.data()), 0.0, 0.0, 0.0;
+    F << -G.row(0).dot(m), -G.row(1).dot(m), -G.row(5).dot(m), -G.row(2).dot(m), -G.row(3).dot(m),
+        -G.row(7).dot(m), 0.0, 0.0, 0.0;
     for (int j = 0; j < 3; ++j) F(2, j) = chart.row3[j] < 0 ? 1.0 : x(chart.row3[j]);
     // Scaled back, a solution of far-out coordinates (ρ ≪ 1 or ≫ 1) can overflow.
     F = scale.matrix(frame.undo(F));

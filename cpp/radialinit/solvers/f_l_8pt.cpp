@@ -86,11 +86,7 @@ std::vector<Polynomial> reduced_system(const Chart& chart, const std::vector<Pol
 // of G times the 7 trailing monomials at x (the g_i of g_polynomials).
 Eigen::Matrix3d chart_matrix(const Chart& chart, const Eigen::Matrix<double, 8, 7>& G, const double* x) {
   Eigen::Matrix<double, 7, 1> m;
-  for (int k = 0; k < 7; ++k) {
-    m(k) = 1.0;
-    for (int v = 0; v < 3; ++v)
-      for (int e = 0; e < chart.g_monomials[k][v]; ++e) m(k) *= x[v];
-  }
+  for (int k = 0; k < 7; ++k) m(k) = poly::monomial_value(chart.g_monomials[k], x, 3);
   const Eigen::Matrix<double, 8, 1> g = G * m;
   Eigen::Matrix3d F;
   F << -g(0), -g(1), -g(5), -g(2), -g(3), -g(7), 0.0, 0.0, 0.0;

@@ -100,15 +100,19 @@ void refine_one_lambda(const Points2& x1, const Points2& x2, bool essential, int
     for (int k = 0, c = 0; k < 9; ++k)
       if (k != fixed) A2(k / 3, k % 3) += step(c++);
     const double lam2 = lam + step(8);
+    // Quadratic convergence: the error left after a step is of the order of
+    // the step squared, at round-off once the step is below ~1e-8; such a
+    // step is taken without evaluating its cost.
+    if (step.norm() <= kConvergedStep * (1.0 + std::abs(lam))) {
+      A = A2, lam = lam2;
+      break;
+    }
     Residuals r2;
     Jacobian J2;
     linearize(x1, x2, essential, A2, lam2, &r2, &J2);
     const double cost2 = r2.squaredNorm();
     if (!(cost2 < cost)) break;
     A = A2, lam = lam2, r = r2, J = J2, cost = cost2;
-    // Quadratic convergence: the error left after a step is of the order of
-    // the step squared, at round-off once the step is below ~1e-8.
-    if (step.norm() <= kConvergedStep * (1.0 + std::abs(lam))) break;
   }
   *M = A;
   *lambda = lam;
