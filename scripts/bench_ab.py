@@ -94,7 +94,8 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     names = [n for n in args.solvers.split(",") if n]
     os.sched_setaffinity(0, {args.cpu})
-    sys.modules["radialinit._core"] = load_build(args.builds[0], "radialinit")  # for the instances
+    builds = [load_build(path, f"bench_ab_{tag}") for path, tag in zip(args.builds, "ab")]
+    sys.modules["radialinit._core"] = builds[0]  # the package's module, for the instances
     from radialinit import solvers
 
     from bench_solvers import instances  # the same instances as the solver table
@@ -102,7 +103,6 @@ def main(argv=None) -> int:
     unknown = [n for n in names if n not in solvers.SOLVERS]
     if unknown or not names:
         raise SystemExit(f"unknown solvers {unknown}; known: {', '.join(solvers.SOLVERS)}")
-    builds = [load_build(path, f"bench_ab_{tag}") for path, tag in zip(args.builds, "ab")]
     rows = []
     for name in names:
         x1s, x2s, _ = instances(solvers.SOLVERS[name], args.instances, args.seed)

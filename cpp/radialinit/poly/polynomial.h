@@ -4,6 +4,7 @@
 // poured into an elimination template.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -80,7 +81,7 @@ class NewtonPolisher {
   void polish(double* x, int iterations) const;
 
   static constexpr int kMaxVars = 8;
-  static constexpr double kRoundoff = 8.0 * 2.220446049250313e-16;
+  static constexpr double kRoundoff = 8.0 * std::numeric_limits<double>::epsilon();
 
  private:
   struct Terms {  // a polynomial as its nonzero terms, for fast evaluation

@@ -33,9 +33,10 @@ bool UnitRowChains::build(const Eigen::MatrixXd& M) {
     if (next[i] < 0) {
       position[i] = static_cast<int>(dense_.size());
       dense_.push_back(i);
+      if (dense_.size() > kMaxDenseShare * n) return false;
     }
   }
-  if (dense_.empty() || dense_.size() > kMaxDenseShare * n) return false;
+  if (dense_.empty()) return false;
   pivot_.resize(dense_.size());
   scale_ = M.cwiseAbs().maxCoeff();
   frobenius_ = M.norm();
@@ -50,6 +51,7 @@ bool UnitRowChains::build(const Eigen::MatrixXd& M) {
     length_[i] = steps;
     max_length_ = std::max(max_length_, steps);
   }
+  if (max_length_ >= kMaxLength) return false;
   // M's dense rows with the columns grouped by chain end: P's column b sums
   // the group of b, each column weighted by μ^-L.
   const int d = static_cast<int>(dense_.size());
@@ -72,8 +74,7 @@ bool UnitRowChains::build(const Eigen::MatrixXd& M) {
 bool UnitRowChains::eigenvector(double mu, Eigen::VectorXd* v) const {
   const int n = static_cast<int>(head_.size()), d = static_cast<int>(dense_.size());
   if (!(std::abs(mu) > 1e-8 * scale_)) return false;
-  double power[64];
-  if (max_length_ >= 64) return false;
+  double power[kMaxLength];
   power[0] = 1.0;
   for (int k = 1; k <= max_length_; ++k) power[k] = power[k - 1] / mu;
   if (!std::isfinite(power[max_length_]) || std::abs(power[max_length_]) > 1e100) return false;

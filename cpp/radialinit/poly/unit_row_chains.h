@@ -17,8 +17,9 @@ namespace radialinit::poly {
 class UnitRowChains {
  public:
   // The chains of M's unit rows (exactly one entry, equal to 1). False, and
-  // nothing to use, when a chain closes on itself or when M's dense rows are
-  // more than kMaxDenseShare of its rows (the reduction would gain little).
+  // nothing to use, when a chain closes on itself or is kMaxLength steps or
+  // longer, or when M's dense rows are more than kMaxDenseShare of its rows
+  // (the reduction would gain little).
   bool build(const Eigen::MatrixXd& M);
 
   // A unit-norm eigenvector of M at its eigenvalue μ; false (use another
@@ -26,6 +27,7 @@ class UnitRowChains {
   bool eigenvector(double mu, Eigen::VectorXd* v) const;
 
   static constexpr double kMaxDenseShare = 0.6;
+  static constexpr int kMaxLength = 64;
   // The largest |M v − μ v| / (|M|_F |v|) eigenvector() returns: LAPACK's
   // eigenvectors reach 2e-15 on tests/test_unit_row_chains.py's matrices.
   static constexpr double kMaxResidual = 1e-13;
