@@ -71,10 +71,24 @@ def test_short_baselines_keep_the_second_charts_stable_template():
     assert rotation["none"] <= 0.04, rotation
 
 
+def test_short_baselines_try_the_small_e32_template_before_the_large_one():
+    """E32 = 1 alone without its support box (short baselines, or no Newton
+    motion) solves on the 294 x 346 first and on the 843 x 741 only where that
+    solve is not clean (solve_first_clean in e_l_6pt.cpp). bench_degenerate.py,
+    600 instances, measured 2026-12-24: baseline 0.0005 fails 257 (42.8 %), the
+    843 x 741 straight away 282 (47.0 %); baseline 0.005: 84 against 88."""
+    import bench_degenerate
+
+    r = bench_degenerate.run_level("e_l_6pt", 6, 600, 8, baseline=0.0005)
+    assert r["fail"] <= 0.45, r
+    r = bench_degenerate.run_level("e_l_6pt", 6, 600, 7, baseline=0.005)
+    assert r["fail"] <= 0.145, r
+
+
 def test_support_boxes_fall_back_near_planes_and_short_baselines():
     """Each chart solves first on its 39 x 95 support box and falls back to its
     stable template where the box drops a root or misses the chart rule's
-    Newton motion (solve_box_first in e_l_6pt.cpp). bench_degenerate.py's
+    Newton motion (solve_first_clean in e_l_6pt.cpp). bench_degenerate.py's
     levels at these seeds, 600 each, measured 2026-12-24: planar thickness 1e-4
     / 0 and baseline 0.05 fail 1.8 / 3.3 / 2.7 %; the boxes without the fallback
     6.0 / 7.5 / 6.8 %, the stable templates alone (session 12) 2.3 / 4.5 / 3.5 %."""

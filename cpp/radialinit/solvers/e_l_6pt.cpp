@@ -9,8 +9,9 @@
 // Each chart solves first on its 39 x 95 support box and, where the
 // box drops a root or misses the chart rule's Newton motion, on its stable
 // template (E33 = 1: 152 x 204; E32 = 1 alone: 843 x 741, in its second
-// frame 294 x 346); on short baselines
-// E32 = 1 takes its stable templates only (beside E33 = 1: 294 x 346).
+// frame 294 x 346); on short baselines E32 = 1 takes its stable templates
+// only (beside E33 = 1: 294 x 346; alone: 294 x 346, and 843 x 741 where that
+// solve is not clean).
 #include <algorithm>
 #include <cmath>
 
@@ -302,8 +303,8 @@ double rotation_fit_residual(const Points2& x1, const Points2& x2) {
 }
 
 // Below this rotation_fit_residual, E32 = 1 beside E33 = 1 solves on the
-// 294 x 346 template and E32 = 1 alone on the 843 x 741, above it on the
-// 39 x 95 support box (alone: box first, solve_box_first). The box is as good
+// 294 x 346 template and E32 = 1 alone on it or the 843 x 741, above it on the
+// 39 x 95 support box (alone: box first, solve_first_clean). The box is as good
 // on generic instances and fisheye λ, but fails more on short baselines
 // (bench_degenerate.py, 600 per level: baseline 0.005 / 0.0005 / 0 fail 19.3 /
 // 56.3 / 7.5 % with it always, 15.0 / 44.2 / 4.5 % with the 294 x 346 always
@@ -455,27 +456,30 @@ bool box_solve_clean(int dropped, const Charts& charts, const RadialSolutions& r
   return dropped == 0 && (!charts.moved || holds_motion(roots, charts.motion, charts.motion_lambda));
 }
 
-// The chart on `box` (a support-box template: fast, but it loses roots near
-// degenerate samples) and, where that solve is not clean (box_solve_clean), on
-// `stable` in its place.
-void solve_box_first(const poly::TemplateSolver& box, const poly::TemplateSolver& stable, const Chart& chart,
-                     const Charts& charts, const Eigen::Matrix<double, 6, 9>& G, bool reflect,
-                     const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
-                     RadialSolutions* out) {
+// The chart on the first of first[0 .. count) whose solve is clean
+// (box_solve_clean), else on `last`: the faster templates first (a support
+// box, which loses roots near degenerate samples; a smaller stable template),
+// each only where the one before it was not clean.
+void solve_first_clean(const poly::TemplateSolver* const* first, int count, const poly::TemplateSolver& last,
+                       const Chart& chart, const Charts& charts, const Eigen::Matrix<double, 6, 9>& G,
+                       bool reflect, const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
+                       RadialSolutions* out) {
   static thread_local RadialSolutions trial;
-  trial.clear();
-  const int dropped = solve_chart(box, chart, G, reflect, frame, x1, x2, polish, &trial);
-  if (box_solve_clean(dropped, charts, trial)) {
-    for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
-    return;
+  for (int i = 0; i < count; ++i) {
+    trial.clear();
+    const int dropped = solve_chart(*first[i], chart, G, reflect, frame, x1, x2, polish, &trial);
+    if (box_solve_clean(dropped, charts, trial)) {
+      for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
+      return;
+    }
   }
-  solve_chart(stable, chart, G, reflect, frame, x1, x2, polish, out);
+  solve_chart(last, chart, G, reflect, frame, x1, x2, polish, out);
 }
 
 // The charts `choice` (kBest: pick_charts) on the sample. `solver`: the
-// template of E33 = 1, after `box33` (solve_box_first) when given;
+// template of E33 = 1, after `box33` (solve_first_clean) when given;
 // `solver32`: of E32 = 1 alone, after `beside33` when the chart rule found a
-// motion and the baseline is not short; `beside33`: of E32 = 1 beside E33 = 1,
+// motion and the baseline is not short, else after `small32` when given; `beside33`: of E32 = 1 beside E33 = 1,
 // and `beside_short` in its place on short baselines (kShortBaseline) and for
 // the other frame of E32 = 1 alone (after `beside33`, as in the first frame).
 // With `box33`, a clean `beside33` solve (kRatioAlsoE32) replaces E33 = 1 and
@@ -484,7 +488,7 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
                bool polish, RadialSolutions* out, const poly::TemplateSolver& solver32 = e32_solver(),
                const poly::TemplateSolver& beside33 = e32_box_solver(),
                const poly::TemplateSolver& beside_short = e32_small_solver(),
-               const poly::TemplateSolver* box33 = nullptr) {
+               const poly::TemplateSolver* box33 = nullptr, const poly::TemplateSolver* small32 = nullptr) {
   out->clear();
   Eigen::Matrix<double, 6, 9> G;
   ImageFrame frame;
@@ -507,13 +511,17 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     const poly::TemplateSolver* beside = short_baseline ? &beside_short : &beside33;
     const bool reflect = charts.frame == kE31Frame;
     // E32 = 1 on `stable` in a frame; alone, with a motion and not on a short
-    // baseline, on the box first (solve_box_first), in either frame.
+    // baseline, on the box first, in either frame, else on `small32` before
+    // `solver32` (solve_first_clean). Not the 294 x 346 between the box and the
+    // 843 x 741: 7 % faster, but near a plane it passes as clean where it
+    // misses the root (bench_degenerate.py, thickness 0: 25 against 22 of 600).
     const bool alone_box_first = charts.choice != ChartChoice::kBoth && !short_baseline && charts.moved;
     const auto solve_e32 = [&](const poly::TemplateSolver& stable, bool in_reflected) {
-      if (alone_box_first)
-        solve_box_first(beside33, stable, chart_e32(), charts, G, in_reflected, frame, x1, x2, polish, out);
-      else
-        solve_chart(stable, chart_e32(), G, in_reflected, frame, x1, x2, polish, out);
+      const poly::TemplateSolver* first[2];
+      int count = 0;
+      if (alone_box_first) first[count++] = &beside33;
+      else if (small32 != nullptr && &stable == &solver32) first[count++] = small32;
+      solve_first_clean(first, count, stable, chart_e32(), charts, G, in_reflected, frame, x1, x2, polish, out);
     };
     bool clean_beside = false;  // E32 = 1 on the box beside E33 = 1, clean
     if (charts.choice == ChartChoice::kBoth) {
@@ -527,7 +535,7 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     if (charts.choice == ChartChoice::kE32 || clean_beside) return static_cast<int>(out->size());
   }
   if (box33 != nullptr)
-    solve_box_first(*box33, solver, chart_e33(), charts, G, false, frame, x1, x2, polish, out);
+    solve_first_clean(&box33, 1, solver, chart_e33(), charts, G, false, frame, x1, x2, polish, out);
   else
     solve_chart(solver, chart_e33(), G, false, frame, x1, x2, polish, out);
   return static_cast<int>(out->size());
@@ -537,7 +545,7 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
 
 int e_l_6pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
   return solve_with(e33_solver(), ChartChoice::kBest, x1, x2, true, out, e32_solver(), e32_box_solver(),
-                    e32_small_solver(), &e33_box_solver());
+                    e32_small_solver(), &e33_box_solver(), &e32_small_solver());
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
