@@ -73,16 +73,17 @@ def test_short_baselines_keep_the_second_charts_stable_template():
 
 def test_short_baselines_try_the_small_e32_template_before_the_large_one():
     """E32 = 1 alone without its support box (short baselines, or no Newton
-    motion) solves on the 294 x 346 first and on the 843 x 741 only where that
-    solve is not clean (solve_first_clean in e_l_6pt.cpp). bench_degenerate.py,
-    600 instances, measured 2026-12-24: baseline 0.0005 fails 257 (42.8 %), the
-    843 x 741 straight away 282 (47.0 %); baseline 0.005: 84 against 88."""
+    motion) solves on the 294 x 346 first, then on it in the other frame
+    (E31 = 1), and on the 843 x 741 only where neither solve is clean
+    (solve_first_clean in e_l_6pt.cpp). bench_degenerate.py, 600 instances,
+    measured 2026-12-24: baseline 0.0005 fails 222 (37.0 %), the 843 x 741
+    straight away 282 (47.0 %); baseline 0.005: 79 (13.2 %) against 88 (14.7 %)."""
     import bench_degenerate
 
     r = bench_degenerate.run_level("e_l_6pt", 6, 600, 8, baseline=0.0005)
-    assert r["fail"] <= 0.45, r
+    assert r["fail"] <= 0.40, r
     r = bench_degenerate.run_level("e_l_6pt", 6, 600, 7, baseline=0.005)
-    assert r["fail"] <= 0.145, r
+    assert r["fail"] <= 0.14, r
 
 
 def test_support_boxes_fall_back_near_planes_and_short_baselines():

@@ -456,18 +456,25 @@ bool box_solve_clean(int dropped, const Charts& charts, const RadialSolutions& r
   return dropped == 0 && (!charts.moved || holds_motion(roots, charts.motion, charts.motion_lambda));
 }
 
+// A template to solve a chart on, in the frame of the first image or
+// reflected (E32 = 1 then stands for E31 = 1).
+struct Attempt {
+  const poly::TemplateSolver* solver;
+  bool reflect;
+};
+
 // The chart on the first of first[0 .. count) whose solve is clean
-// (box_solve_clean), else on `last`: the faster templates first (a support
-// box, which loses roots near degenerate samples; a smaller stable template),
-// each only where the one before it was not clean.
-void solve_first_clean(const poly::TemplateSolver* const* first, int count, const poly::TemplateSolver& last,
+// (box_solve_clean), else on `last` (reflected if `reflect`): the faster
+// templates first (a support box, which loses roots near degenerate samples;
+// a smaller stable template), each only where the one before it was not clean.
+void solve_first_clean(const Attempt* first, int count, const poly::TemplateSolver& last, bool reflect,
                        const Chart& chart, const Charts& charts, const Eigen::Matrix<double, 6, 9>& G,
-                       bool reflect, const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
+                       const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
                        RadialSolutions* out) {
   static thread_local RadialSolutions trial;
   for (int i = 0; i < count; ++i) {
     trial.clear();
-    const int dropped = solve_chart(*first[i], chart, G, reflect, frame, x1, x2, polish, &trial);
+    const int dropped = solve_chart(*first[i].solver, chart, G, first[i].reflect, frame, x1, x2, polish, &trial);
     if (box_solve_clean(dropped, charts, trial)) {
       for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
       return;
@@ -512,16 +519,20 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     const bool reflect = charts.frame == kE31Frame;
     // E32 = 1 on `stable` in a frame; alone, with a motion and not on a short
     // baseline, on the box first, in either frame, else on `small32` before
-    // `solver32` (solve_first_clean). Not the 294 x 346 between the box and the
-    // 843 x 741: 7 % faster, but near a plane it passes as clean where it
-    // misses the root (bench_degenerate.py, thickness 0: 25 against 22 of 600).
+    // `solver32` (solve_first_clean); with `small32`, that first template
+    // again in the other frame (E31 = 1) before `solver32`. Not the 294 x 346
+    // between the box and the 843 x 741: 7 % faster, but near a plane it
+    // passes as clean where it misses the root (bench_degenerate.py,
+    // thickness 0: 25 against 22 of 600).
     const bool alone_box_first = charts.choice != ChartChoice::kBoth && !short_baseline && charts.moved;
     const auto solve_e32 = [&](const poly::TemplateSolver& stable, bool in_reflected) {
-      const poly::TemplateSolver* first[2];
+      const bool before_large = small32 != nullptr && &stable == &solver32;
+      Attempt first[2];
       int count = 0;
-      if (alone_box_first) first[count++] = &beside33;
-      else if (small32 != nullptr && &stable == &solver32) first[count++] = small32;
-      solve_first_clean(first, count, stable, chart_e32(), charts, G, in_reflected, frame, x1, x2, polish, out);
+      if (alone_box_first) first[count++] = {&beside33, in_reflected};
+      else if (before_large) first[count++] = {small32, in_reflected};
+      if (count > 0 && before_large) first[count++] = {first[0].solver, !in_reflected};
+      solve_first_clean(first, count, stable, in_reflected, chart_e32(), charts, G, frame, x1, x2, polish, out);
     };
     bool clean_beside = false;  // E32 = 1 on the box beside E33 = 1, clean
     if (charts.choice == ChartChoice::kBoth) {
@@ -534,10 +545,9 @@ int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Poi
     if (charts.other_frame != 0 && !clean_beside) solve_e32(other, charts.other_frame == kE31Frame);
     if (charts.choice == ChartChoice::kE32 || clean_beside) return static_cast<int>(out->size());
   }
-  if (box33 != nullptr)
-    solve_first_clean(&box33, 1, solver, chart_e33(), charts, G, false, frame, x1, x2, polish, out);
-  else
-    solve_chart(solver, chart_e33(), G, false, frame, x1, x2, polish, out);
+  const Attempt box{box33, false};
+  solve_first_clean(&box, box33 != nullptr ? 1 : 0, solver, false, chart_e33(), charts, G, frame, x1, x2, polish,
+                    out);
   return static_cast<int>(out->size());
 }
 

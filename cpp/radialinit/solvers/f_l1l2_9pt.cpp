@@ -13,8 +13,8 @@
 // eigenpairs for 24 solutions: the spurious ones fit no sample and are
 // dropped), near a plane or a pure rotation on the seed's 383 x 352. F32 = 1
 // solves on its 68 x 101 support box (33 eigenpairs) where that solve looks
-// whole (f32_box_solve_whole), else and near a plane or a pure rotation on
-// its 485 x 461.
+// whole (f32_solve_whole), else on its 280 x 304 where that one looks whole,
+// else and near a plane or a pure rotation on its 485 x 461.
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -34,8 +34,8 @@
 #include "radialinit/templates/f_l1l2_9pt_box.h"
 #include "radialinit/templates/f_l1l2_9pt_f32.h"
 #include "radialinit/templates/f_l1l2_9pt_f32_box.h"
-#if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/f_l1l2_9pt_f32_small.h"
+#if RADIALINIT_BENCHMARK_VARIANTS
 #include "radialinit/templates/f_l1l2_9pt_small.h"
 #include "radialinit/templates/f_l1l2_9pt_std.h"
 #endif
@@ -338,27 +338,28 @@ int solve_in_chart(const Chart& chart, const poly::TemplateSolver& solver, const
   return dropped;
 }
 
-// Whether a support-box solve of F32 = 1 can stand: it kept some roots, an
-// even number (the real solutions of a real system of 24 come with the
-// complex ones in conjugate pairs, so a root lost to round-off leaves an odd
-// count), and it dropped no more than the template's spurious eigenpairs
-// (dim - 24). On bench_solvers.py's generic instances 11 % of the box
-// solves fail this and go to the 485 x 461; of those that pass, 1 in 10 000
-// instances lost its true root (README, "Session 15").
-bool f32_box_solve_whole(const RadialSolutions& roots, int dropped, int template_dim) {
+// Whether a solve of F32 = 1 on one of its fast templates can stand: it kept
+// some roots, an even number (the real solutions of a real system of 24 come
+// with the complex ones in conjugate pairs, so a root lost to round-off
+// leaves an odd count), and it dropped no more than the template's spurious
+// eigenpairs (dim - 24). On bench_solvers.py's generic instances 14 % of the
+// support-box solves fail this and go to the 280 x 304, none of whose solves
+// then failed it; of the box solves that pass, 1 in 10 000 instances lost its
+// true root (README, "Session 15").
+bool f32_solve_whole(const RadialSolutions& roots, int dropped, int template_dim) {
   return !roots.empty() && roots.size() % 2 == 0 && dropped <= template_dim - static_cast<int>(kMaxSolutions);
 }
 
-// F32 = 1 on `box` (the 68 x 101 support box: fast, but it loses roots on a
-// few instances) where given and whole, else on `stable`.
-void solve_f32_box_first(const poly::TemplateSolver* box, const poly::TemplateSolver& stable,
-                         const Eigen::Matrix<double, 9, 7>& G, const ImageFrame& frame, const CoordinateScale& scale,
-                         const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  if (box != nullptr) {
-    static thread_local RadialSolutions trial;
+// F32 = 1 on the first of first[0 .. count) (fast templates, which lose roots
+// on a few instances) whose solve is whole, else on `stable`.
+void solve_f32_whole_first(const poly::TemplateSolver* const* first, int count, const poly::TemplateSolver& stable,
+                           const Eigen::Matrix<double, 9, 7>& G, const ImageFrame& frame,
+                           const CoordinateScale& scale, const Points2& x1, const Points2& x2, RadialSolutions* out) {
+  static thread_local RadialSolutions trial;
+  for (int i = 0; i < count; ++i) {
     trial.clear();
-    const int dropped = solve_in_chart(chart_f32(), *box, G, frame, scale, x1, x2, &trial);
-    if (f32_box_solve_whole(trial, dropped, box->spec().dim)) {
+    const int dropped = solve_in_chart(chart_f32(), *first[i], G, frame, scale, x1, x2, &trial);
+    if (f32_solve_whole(trial, dropped, first[i]->spec().dim)) {
       for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
       return;
     }
@@ -379,10 +380,11 @@ const poly::TemplateSolver& near_degenerate_f33_solver() {
 
 // `rescale`: solve on the coordinates scaled to RMS radius 1 (coordinate_scale.h);
 // `f32_solver`: the stable template of the chart F32 = 1, and `f32_box` (or
-// null) its support box, tried first except near a plane or a pure rotation.
+// null) its support box, tried first except near a plane or a pure rotation,
+// then `f32_small` (or null).
 int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const poly::TemplateSolver* f32_box,
                const poly::TemplateSolver& f32_solver, const Points2& x1, const Points2& x2, bool rescale,
-               RadialSolutions* out) {
+               RadialSolutions* out, const poly::TemplateSolver* f32_small = nullptr) {
   out->clear();
   const CoordinateScale scale(x1, x2, rescale);
   const Points2 y1 = scale.scaled(x1), y2 = scale.scaled(x2);
@@ -420,13 +422,19 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
       const PhaseScope phase(Phase::kElimination);
       eliminated = eliminate_for_f32(y1, y2, d.F, &frame32, &G32);
     }
-    if (eliminated) solve_f32_box_first(both ? nullptr : f32_box, f32_solver, G32, frame32, scale, x1, x2, out);
+    const poly::TemplateSolver* first[2];
+    int count = 0;
+    if (!both && f32_box != nullptr) {
+      first[count++] = f32_box;
+      if (f32_small != nullptr) first[count++] = f32_small;
+    }
+    if (eliminated) solve_f32_whole_first(first, count, f32_solver, G32, frame32, scale, x1, x2, out);
   }
   return static_cast<int>(out->size());
 }
 
 // F33 = 1 on the 88 x 104 template inside its support box (f_l1l2_9pt.py
-// box_variant), F32 = 1 on its 485 x 461.
+// box_variant), F32 = 1 on its 485 x 461, its support box and its 280 x 304.
 const poly::TemplateSolver& f33_solver() {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_box::data(), chart_f33().space);
   return solver;
@@ -442,16 +450,23 @@ const poly::TemplateSolver& f32_box_solver() {
   return solver;
 }
 
+const poly::TemplateSolver& f32_small_solver() {
+  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32_small::data(), chart_f32().space);
+  return solver;
+}
+
 }  // namespace
 
 int f_l1l2_9pt(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kBest, &f32_box_solver(), f32_solver(), x1, x2, true, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, &f32_box_solver(), f32_solver(), x1, x2, true, out,
+                    &f32_small_solver());
 }
 
 #if RADIALINIT_BENCHMARK_VARIANTS
 
 int f_l1l2_9pt_unscaled(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  return solve_with(f33_solver(), ChartChoice::kBest, &f32_box_solver(), f32_solver(), x1, x2, false, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, &f32_box_solver(), f32_solver(), x1, x2, false, out,
+                    &f32_small_solver());
 }
 
 int f_l1l2_9pt_std(const Points2& x1, const Points2& x2, RadialSolutions* out) {
@@ -477,8 +492,7 @@ int f_l1l2_9pt_stable_chart32(const Points2& x1, const Points2& x2, RadialSoluti
 }
 
 int f_l1l2_9pt_small_chart32(const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static const poly::TemplateSolver solver(templates::f_l1l2_9pt_f32_small::data(), chart_f32().space);
-  return solve_with(f33_solver(), ChartChoice::kBest, nullptr, solver, x1, x2, true, out);
+  return solve_with(f33_solver(), ChartChoice::kBest, nullptr, f32_small_solver(), x1, x2, true, out);
 }
 
 #endif  // RADIALINIT_BENCHMARK_VARIANTS

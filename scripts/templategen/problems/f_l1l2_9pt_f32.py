@@ -74,8 +74,8 @@ def box_variant(name: str) -> Variant:
     with 1/λ2 as the action, 33 eigenpairs for the 24 solutions (a redundant
     solving set), the best of the growths by up to four monomials of degree
     <= 2 (none reduces with 30 or fewer; README, session 10). It loses roots on
-    a few instances; the solver falls back to the 485 x 461 there
-    (f32_box_solve_whole in solvers/f_l1l2_9pt.cpp)."""
+    a few instances; the solver falls back to the 280 x 304 there, and then to
+    the 485 x 461 (f32_solve_whole in solvers/f_l1l2_9pt.cpp)."""
     return support_box_variant(name, equations(np.random.default_rng(0), zp.DEFAULT_PRIME), L2, -1, 33,
                                "the equations inside their support box grown by F33 l1, F31 and F33, action "
                                "1/l2, 33 eigenpairs for 24 solutions",
