@@ -471,24 +471,21 @@ void solve_first_clean(const Attempt* first, int count, const poly::TemplateSolv
                        const Chart& chart, const Charts& charts, const Eigen::Matrix<double, 6, 9>& G,
                        const ImageFrame& frame, const Points2& x1, const Points2& x2, bool polish,
                        RadialSolutions* out) {
-  static thread_local RadialSolutions trial;
-  for (int i = 0; i < count; ++i) {
-    trial.clear();
-    const int dropped = solve_chart(*first[i].solver, chart, G, first[i].reflect, frame, x1, x2, polish, &trial);
-    if (box_solve_clean(dropped, charts, trial)) {
-      for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
-      return;
-    }
-  }
-  solve_chart(last, chart, G, reflect, frame, x1, x2, polish, out);
+  const auto clean = [&](int i, RadialSolutions* trial) {
+    const int dropped = solve_chart(*first[i].solver, chart, G, first[i].reflect, frame, x1, x2, polish, trial);
+    return box_solve_clean(dropped, charts, *trial);
+  };
+  if (!first_standing_solve(count, clean, x1, x2, kMaxSolutions, out))
+    solve_chart(last, chart, G, reflect, frame, x1, x2, polish, out);
 }
 
 // The charts `choice` (kBest: pick_charts) on the sample. `solver`: the
 // template of E33 = 1, after `box33` (solve_first_clean) when given;
 // `solver32`: of E32 = 1 alone, after `beside33` when the chart rule found a
-// motion and the baseline is not short, else after `small32` when given; `beside33`: of E32 = 1 beside E33 = 1,
-// and `beside_short` in its place on short baselines (kShortBaseline) and for
-// the other frame of E32 = 1 alone (after `beside33`, as in the first frame).
+// motion and the baseline is not short, else after `small32` when given;
+// `beside33`: of E32 = 1 beside E33 = 1, and `beside_short` in its place on
+// short baselines (kShortBaseline) and for the other frame of E32 = 1 alone
+// (after `beside33`, as in the first frame).
 // With `box33`, a clean `beside33` solve (kRatioAlsoE32) replaces E33 = 1 and
 // the other frame's solve.
 int solve_with(const poly::TemplateSolver& solver, ChartChoice choice, const Points2& x1, const Points2& x2,

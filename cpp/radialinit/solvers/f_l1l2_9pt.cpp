@@ -355,16 +355,12 @@ bool f32_solve_whole(const RadialSolutions& roots, int dropped, int template_dim
 void solve_f32_whole_first(const poly::TemplateSolver* const* first, int count, const poly::TemplateSolver& stable,
                            const Eigen::Matrix<double, 9, 7>& G, const ImageFrame& frame,
                            const CoordinateScale& scale, const Points2& x1, const Points2& x2, RadialSolutions* out) {
-  static thread_local RadialSolutions trial;
-  for (int i = 0; i < count; ++i) {
-    trial.clear();
-    const int dropped = solve_in_chart(chart_f32(), *first[i], G, frame, scale, x1, x2, &trial);
-    if (f32_solve_whole(trial, dropped, first[i]->spec().dim)) {
-      for (const RadialSolution& s : trial) append_new(s, x1, x2, kMaxSolutions, out);
-      return;
-    }
-  }
-  solve_in_chart(chart_f32(), stable, G, frame, scale, x1, x2, out);
+  const auto whole = [&](int i, RadialSolutions* trial) {
+    const int dropped = solve_in_chart(chart_f32(), *first[i], G, frame, scale, x1, x2, trial);
+    return f32_solve_whole(*trial, dropped, first[i]->spec().dim);
+  };
+  if (!first_standing_solve(count, whole, x1, x2, kMaxSolutions, out))
+    solve_in_chart(chart_f32(), stable, G, frame, scale, x1, x2, out);
 }
 
 enum class ChartChoice { kBest, kF33 };  // kF33: the chart F33 = 1 alone (benchmark variants)

@@ -67,4 +67,22 @@ inline void append_new(const RadialSolution& s, const Points2& x1, const Points2
   if (out->size() < cap) out->push_back(s);
 }
 
+// A chart solved on fast templates before its stable one: solve(i, &trial)
+// fills `trial` from the i-th of `count` fast templates and says whether that
+// solve stands. The first that stands is added to *out (append_new, at most
+// `cap` in all); false when none does (the caller then solves on its stable
+// template).
+template <class Solve>
+bool first_standing_solve(int count, const Solve& solve, const Points2& x1, const Points2& x2, std::size_t cap,
+                          RadialSolutions* out) {
+  static thread_local RadialSolutions trial;
+  for (int i = 0; i < count; ++i) {
+    trial.clear();
+    if (!solve(i, &trial)) continue;
+    for (const RadialSolution& s : trial) append_new(s, x1, x2, cap, out);
+    return true;
+  }
+  return false;
+}
+
 }  // namespace radialinit
