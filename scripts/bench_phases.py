@@ -37,7 +37,7 @@ LABELS = {
     "reduced_system": "reduced system (`Polynomial` products)",
     "fill": "filling the template",
     "lu": "LU on E \\| R (sparse, then dense)",
-    "basis": "X_R, basis QR, action matrix",
+    "basis": "X_R, basis selection, action matrix",
     "eigenvalues": "eigenvalues (Hessenberg + Francis QR)",
     "root_recovery": "root recovery (eigenvectors, or a linear solve)",
     "polish": "polishing + back-substitution",

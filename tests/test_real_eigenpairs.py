@@ -51,6 +51,23 @@ def test_matches_lapack_and_vectors_are_eigenvectors(kind):
     assert residual.max() < 1e-13
 
 
+@pytest.mark.parametrize("n", [1, 2, 5, 9, 11, 24, 27, 56])
+def test_batched_eigenvectors_are_the_one_at_a_time_ones(n):
+    """The batch runs eight lanes at a time and the last one or two on a
+    narrower kernel, each lane with its own pivoting: every count of real
+    eigenvalues (remainders 0-7 of eight) gives the vectors one at a time gives,
+    to the bit, and each is an eigenvector."""
+    rng = np.random.default_rng(100 + n)
+    for _ in range(20):
+        M = random_matrix(rng, n, "diagonalisable")
+        _, real, V = _core.real_eigenpairs(M)
+        _, real1, V1 = _core.real_eigenpairs(M, batched=False)
+        assert np.array_equal(real, real1)
+        assert np.array_equal(V, V1)
+        if real.size:
+            assert np.max(np.linalg.norm(M @ V - V * real, axis=0)) < 1e-13 * np.linalg.norm(M)
+
+
 def test_symmetric_and_diagonalisable_spectra_are_all_real():
     rng = np.random.default_rng(4)
     for kind in ("symmetric", "diagonalisable"):

@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include "radialinit/poly/real_eigenpairs.h"
-#include "radialinit/poly/unit_row_chains.h"
 
 namespace py = pybind11;
 
@@ -16,7 +15,7 @@ namespace radialinit {
 void bind_poly(py::module_& m) {
   m.def(
       "real_eigenpairs",
-      [](const Eigen::MatrixXd& M) {
+      [](const Eigen::MatrixXd& M, bool batched) {
         if (M.rows() != M.cols() || M.rows() == 0)
           throw py::value_error("real_eigenpairs: M must be a non-empty square matrix");
         if (!M.allFinite()) throw py::value_error("real_eigenpairs: M must be finite");
@@ -27,30 +26,16 @@ void bind_poly(py::module_& m) {
         for (Eigen::Index i = 0; i < w.size(); ++i)
           if (w(i).imag() == 0.0) real.push_back(w(i).real());
         Eigen::MatrixXd V(M.rows(), static_cast<Eigen::Index>(real.size()));
-        for (size_t j = 0; j < real.size(); ++j) V.col(static_cast<Eigen::Index>(j)) = eig.eigenvector(real[j]);
+        if (batched)
+          eig.eigenvectors(real.data(), static_cast<int>(real.size()), &V);
+        else
+          for (size_t j = 0; j < real.size(); ++j) V.col(static_cast<Eigen::Index>(j)) = eig.eigenvector(real[j]);
         return py::make_tuple(Eigen::VectorXcd(w), Eigen::Map<Eigen::VectorXd>(real.data(), real.size()).eval(), V);
       },
-      py::arg("M"),
+      py::arg("M"), py::arg("batched") = true,
       "Eigenvalues of M (Hessenberg + Francis double-shift QR, no Schur vectors) and a unit "
-      "eigenvector per real eigenvalue (inverse iteration): (eigenvalues, real_eigenvalues, vectors).");
-  m.def(
-      "unit_row_chain_eigenvectors",
-      [](const Eigen::MatrixXd& M, const Eigen::VectorXd& mus) {
-        if (M.rows() != M.cols() || M.rows() == 0)
-          throw py::value_error("unit_row_chain_eigenvectors: M must be a non-empty square matrix");
-        if (!M.allFinite() || !mus.allFinite()) throw py::value_error("unit_row_chain_eigenvectors: M and mus must be finite");
-        poly::UnitRowChains chains;
-        if (!chains.build(M))
-          throw py::value_error("unit_row_chain_eigenvectors: M's unit rows form a cycle, or M has too few of them");
-        Eigen::MatrixXd V(M.rows(), mus.size());
-        Eigen::VectorXd v;
-        for (Eigen::Index j = 0; j < mus.size(); ++j)
-          V.col(j) = chains.eigenvector(mus(j), &v) ? v : Eigen::VectorXd::Constant(M.rows(), NAN);
-        return V;
-      },
-      py::arg("M"), py::arg("mus"),
-      "A unit eigenvector of M at each eigenvalue in mus from the chains of M's unit rows "
-      "(unit_row_chains.h); a column of NaN where that method declines.");
+      "eigenvector per real eigenvalue (inverse iteration, all in one batch or, batched=False, one "
+      "at a time): (eigenvalues, real_eigenvalues, vectors).");
 }
 
 }  // namespace radialinit

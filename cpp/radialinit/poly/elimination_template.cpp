@@ -192,50 +192,52 @@ bool eliminate_columns(Matrix* C, int k, Elimination* w) {
   return true;
 }
 
-// The first `steps` steps of the Householder QR of A with column pivoting
-// (the largest remaining column first, norms downdated as in LAPACK's
-// dgeqp3): R's first `steps` rows in A's (permuted) upper part, the column
-// order in *perm. The basis selection needs only the np - dim reducible
-// columns, which the full QR of a template's many P-only rows passes by far.
-// False on non-finite input.
-bool pivoted_qr(int steps, Eigen::MatrixXd* A, std::vector<int>* perm) {
+// The first `steps` steps of Gaussian elimination of the row-major A with
+// complete pivoting (the pivot is the largest entry left; its search runs
+// beside the previous step's update): U's first `steps` rows in A's upper
+// part, the column order in *perm. The basis selection (Byröd et al.'s
+// column pivoting): the pivot columns are the reducible monomials, the rest
+// the basis. Half the arithmetic of a column-pivoted Householder QR, and the
+// solvers as accurate (README, "Session 20"). False on a zero or non-finite
+// pivot.
+bool complete_pivot_lu(int steps, Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>* A,
+                       std::vector<int>* perm) {
   const int m = static_cast<int>(A->rows()), n = static_cast<int>(A->cols());
   perm->resize(n);
   for (int j = 0; j < n; ++j) (*perm)[j] = j;
-  Eigen::VectorXd norms = A->colwise().norm().transpose(), exact = norms;
-  if (!norms.allFinite()) return false;
-  const double tolerance = std::sqrt(std::numeric_limits<double>::epsilon());
-  Eigen::VectorXd workspace(n);
+  double* const a = A->data();
+  int bi = 0;
+  Eigen::Index bj = 0;
+  double best = 0.0;  // the first largest entry in row-major order, as within the steps
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j)
+      if (!(std::abs(a[i * n + j]) <= best)) best = std::abs(a[i * n + j]), bi = i, bj = j;
   for (int k = 0; k < steps; ++k) {
-    Eigen::Index best;
-    norms.tail(n - k).maxCoeff(&best);
-    const int j = k + static_cast<int>(best);
-    if (j != k) {
-      A->col(k).swap(A->col(j));
-      std::swap(norms(k), norms(j));
-      std::swap(exact(k), exact(j));
-      std::swap((*perm)[k], (*perm)[j]);
+    if (!(best > 0.0) || !std::isfinite(best)) return false;
+    if (bi != k) std::swap_ranges(a + k * n, a + (k + 1) * n, a + bi * n);
+    if (bj != k) {
+      for (int i = 0; i < m; ++i) std::swap(a[i * n + k], a[i * n + bj]);
+      std::swap((*perm)[k], (*perm)[bj]);
     }
-    double tau, beta;
-    A->col(k).tail(m - k).makeHouseholderInPlace(tau, beta);
-    (*A)(k, k) = beta;
-    if (k + 1 == n) break;
-    A->block(k, k + 1, m - k, n - k - 1)
-        .applyHouseholderOnTheLeft(A->col(k).tail(m - k - 1), tau, workspace.data());
-    for (int c = k + 1; c < n; ++c) {
-      if (norms(c) == 0.0) continue;
-      const double ratio = std::abs((*A)(k, c)) / norms(c);
-      const double left = std::max(0.0, (1.0 + ratio) * (1.0 - ratio));
-      const double drift = left * (norms(c) / exact(c)) * (norms(c) / exact(c));
-      if (drift <= tolerance) {
-        norms(c) = A->col(c).tail(m - k - 1).norm();
-        exact(c) = norms(c);
-      } else {
-        norms(c) *= std::sqrt(left);
-      }
+    const double* const pivot = a + k * n;
+    const double inv = 1.0 / pivot[k];
+    const int width = n - k - 1;
+    best = 0.0;
+    for (int i = k + 1; i < m; ++i) {
+      double* const row = a + i * n;
+      const double f = row[k] * inv;
+      row[k] = 0.0;
+      for (int j = k + 1; j < n; ++j) row[j] -= f * pivot[j];
+      // The row's largest entry by packets; its column only for the best row.
+      const double row_max = width > 0 ? Eigen::Map<const Eigen::VectorXd>(row + k + 1, width).cwiseAbs().maxCoeff() : 0.0;
+      if (row_max > best) best = row_max, bi = i;
+    }
+    if (best > 0.0 && std::isfinite(best)) {
+      Eigen::Map<const Eigen::VectorXd>(a + bi * n + k + 1, width).cwiseAbs().maxCoeff(&bj);
+      bj += k + 1;
     }
   }
-  return A->allFinite();
+  return A->topRows(steps).allFinite();
 }
 
 }  // namespace
@@ -276,18 +278,19 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
     }
     return M->allFinite();
   }
-  // P-only rows: their column-pivoted QR sends the best conditioned P
-  // monomials to the front (reducible), the last dim columns form the basis.
+  // P-only rows: their elimination with complete pivoting sends the best
+  // conditioned P monomials to the front (reducible), the last dim columns
+  // form the basis.
   const int r = np - dim;
-  Eigen::MatrixXd QR(t_.rows - k, np);
+  static thread_local RowMatrix U;
+  U.resize(t_.rows - k, np);
   for (int i = 0, a = 0; i < t_.rows; ++i)
-    if (!work.used[i]) QR.row(a++) = C.row(i).tail(np);
+    if (!work.used[i]) U.row(a++) = C.row(i).tail(np);
   std::vector<int> perm;
-  if (r > QR.rows() || !pivoted_qr(r, &QR, &perm)) return false;
-  if (r > 0 && !(std::abs(QR(r - 1, r - 1)) > 0.0)) return false;
-  // X_reducible = red X_B.
-  Eigen::MatrixXd red = -QR.block(0, r, r, dim);
-  QR.topLeftCorner(r, r).triangularView<Eigen::Upper>().solveInPlace(red);
+  if (r > U.rows() || !complete_pivot_lu(r, &U, &perm)) return false;
+  if (r > 0 && !(std::abs(U(r - 1, r - 1)) > 0.0)) return false;
+  Eigen::MatrixXd red = -U.block(0, r, r, dim);
+  U.topLeftCorner(r, r).triangularView<Eigen::Upper>().solveInPlace(red);
   S->setZero(np, dim);
   std::vector<int> basis(dim);
   for (int i = 0; i < dim; ++i) {
@@ -320,7 +323,6 @@ bool TemplateSolver::action_matrix(const std::vector<Polynomial>& eqs, Eigen::Ma
 bool TemplateSolver::roots(const std::vector<Polynomial>& eqs, Roots* roots) const {
   Eigen::MatrixXd& M = roots->M;
   roots->values.clear();
-  roots->chained = false;
   if (!action_matrix(eqs, &M, &roots->S)) return false;
   const PhaseScope phase(Phase::kEigenvalues);
   if (!roots->eigen.compute(M)) return false;
@@ -346,15 +348,26 @@ bool TemplateSolver::roots(const std::vector<Polynomial>& eqs, Roots* roots) con
 bool TemplateSolver::solution_at(const Roots& roots, double value, Eigen::VectorXd* x) const {
   const PhaseScope phase(Phase::kRootRecovery);
   const double mu = t_.action_power == 1 ? value : 1.0 / value;
-  Eigen::VectorXd v;
-  if (!roots.chained || !roots.chains.eigenvector(mu, &v)) v = roots.eigen.eigenvector(mu);
+  return solution_from(roots, roots.eigen.eigenvector(mu), value, x);
+}
+
+bool TemplateSolver::solution_from(const Roots& roots, const Eigen::Ref<const Eigen::VectorXd>& v, double value,
+                                   Eigen::VectorXd* x) const {
   Eigen::Index big;
   v.cwiseAbs().maxCoeff(&big);
-  const Eigen::VectorXd xp = roots.S * (v / v(big));
-  const double one = xp(t_.unit_position);
-  if (!(std::abs(one) > 1e-12 * xp.cwiseAbs().maxCoeff())) return false;
-  x->resize(t_.nvars);
-  for (int var = 0; var < t_.nvars; ++var) (*x)(var) = xp(t_.variable_position[var]) / one;
+  const Eigen::VectorXd b = v / v(big);  // the basis monomials, the largest at 1
+  // Of X_P = S b only the monomial 1 and the variables: a root at infinity
+  // has the monomial 1 at round-off of the others.
+  const double one = roots.S.row(t_.unit_position).dot(b);
+  double largest = 1.0;
+  x->setZero(t_.nvars);
+  for (int var = 0; var < t_.nvars; ++var) {
+    if (var == t_.action_variable) continue;
+    (*x)(var) = roots.S.row(t_.variable_position[var]).dot(b);
+    largest = std::max(largest, std::abs((*x)(var)));
+  }
+  if (!(std::abs(one) > 1e-12 * largest)) return false;
+  *x /= one;
   (*x)(t_.action_variable) = value;
   return x->allFinite();
 }
@@ -363,14 +376,18 @@ int TemplateSolver::solve(const std::vector<Polynomial>& eqs,
                           std::vector<Eigen::VectorXd>* solutions) const {
   static thread_local Roots r;
   if (!roots(eqs, &r)) return 0;
-  {
-    const PhaseScope phase(Phase::kRootRecovery);
-    r.chained = r.chains.build(r.M);
-  }
+  const PhaseScope phase(Phase::kRootRecovery);
+  // The eigenvectors of all real roots in one batch (real_eigenpairs.h).
+  const int count = static_cast<int>(r.values.size());
+  static thread_local std::vector<double> mus;
+  static thread_local Eigen::MatrixXd V;
+  mus.resize(count);
+  for (int i = 0; i < count; ++i) mus[i] = t_.action_power == 1 ? r.values[i] : 1.0 / r.values[i];
+  r.eigen.eigenvectors(mus.data(), count, &V);
   int found = 0;
   Eigen::VectorXd x;
-  for (const double value : r.values) {
-    if (!solution_at(r, value, &x)) continue;
+  for (int i = 0; i < count; ++i) {
+    if (!solution_from(r, V.col(i), r.values[i], &x)) continue;
     solutions->push_back(x);
     ++found;
   }

@@ -8,12 +8,12 @@
 // columns (seed eq 5): a sparse phase (threshold partial pivoting, rows found
 // through per-column lists, sparse row updates) until the active submatrix is
 // half full, then a blocked dense LU with partial pivoting;
-// X_R = -U_R2^{-1} C_R2 X_P (eq 8); with basis selection, a column-pivoted
-// QR of the P-only rows picks the basis among P and expresses the other P
-// monomials in it; the action matrix of the action variable x_a; its
-// eigenvectors (real_eigenpairs.h: eigenvalues by QR iteration, vectors by
-// inverse iteration, only for the real ones; or unit_row_chains.h) are the
-// basis monomials at the solutions.
+// X_R = -U_R2^{-1} C_R2 X_P (eq 8); with basis selection, an elimination of
+// the P-only rows with complete pivoting picks the basis among P (the columns
+// it does not pivot on) and expresses the other P monomials in it; the action
+// matrix of the action variable x_a; its eigenvectors (real_eigenpairs.h:
+// eigenvalues by QR iteration, vectors by inverse iteration, only for the
+// real ones, all in one batch) are the basis monomials at the solutions.
 #pragma once
 
 #include <Eigen/Dense>
@@ -21,7 +21,6 @@
 
 #include "radialinit/poly/polynomial.h"
 #include "radialinit/poly/real_eigenpairs.h"
-#include "radialinit/poly/unit_row_chains.h"
 
 namespace radialinit {
 
@@ -61,8 +60,6 @@ class TemplateSolver {
   struct Roots {
     Eigen::MatrixXd M;      // the action matrix
     RealEigenpairs eigen;   // of M
-    UnitRowChains chains;   // of M's unit rows, if `chained` (solve() builds them)
-    bool chained = false;
     Eigen::MatrixXd S;      // X_P = S X_B
     std::vector<double> values;  // x_a at its real eigenvalues (one of a near-real pair)
   };
@@ -80,6 +77,10 @@ class TemplateSolver {
  private:
   using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   void fill(const std::vector<Polynomial>& equations, RowMatrix* C) const;
+
+  // The unknowns from v, an eigenvector of M at the root x_a = `value`.
+  bool solution_from(const Roots& roots, const Eigen::Ref<const Eigen::VectorXd>& v, double value,
+                     Eigen::VectorXd* x) const;
 
   const EliminationTemplate& t_;
   std::vector<int> term_index_;   // per equation term: index in the MonomialSpace

@@ -132,18 +132,6 @@ bool hessenberg_eigenvalues(Eigen::MatrixXd& T, double scale, Eigen::VectorXcd* 
   return w->allFinite();
 }
 
-// U⁻¹ b for the upper triangle U of A, the partial solution scaled down
-// whenever an entry passes 1e150 (so that it stays finite).
-template <class Matrix>
-Eigen::VectorXd scaled_back_substitution(const Matrix& A, Eigen::VectorXd y) {
-  const int n = static_cast<int>(y.size());
-  for (int i = n - 1; i >= 0; --i) {
-    y(i) = (y(i) - A.row(i).tail(n - i - 1).dot(y.tail(n - i - 1))) / A(i, i);
-    if (std::abs(y(i)) > 1e150) y *= 1e-150;
-  }
-  return y;
-}
-
 }  // namespace
 
 bool RealEigenpairs::compute(const Eigen::MatrixXd& M) {
@@ -156,61 +144,152 @@ bool RealEigenpairs::compute(const Eigen::MatrixXd& M) {
 }
 
 Eigen::VectorXd RealEigenpairs::eigenvector(double mu) const {
-  const int n = static_cast<int>(H_.rows());
-  // LU of H - mu I with partial pivoting between neighbouring rows (Hessenberg);
-  // a zero pivot (mu exactly an eigenvalue) is replaced by a tiny one. Only the
-  // Hessenberg part of each row is copied: the LU writes nothing below it.
-  RowMatrix& A = lu_;
-  A.resize(n, n);
-  for (int i = 0; i < n; ++i) {
-    const int from = std::max(0, i - 1);
-    A.row(i).tail(n - from) = H_.row(i).tail(n - from);
-  }
-  A.diagonal().array() -= mu;
-  const double tiny = kEps * (scale_ > 0.0 ? scale_ : 1.0);
-  std::vector<char>& swapped = swapped_;
-  swapped.assign(n, 0);
+  Eigen::MatrixXd v;
+  eigenvectors(&mu, 1, &v);
+  return v.col(0);
+}
+
+namespace {
+
+// Two doubles, SSE2's and NEON's width, as a GCC/Clang vector: arithmetic is
+// element-wise, comparisons give masks, `mask ? a : b` selects by element.
+using Pack = RealEigenpairs::Pack;
+using PackMask = long long __attribute__((vector_size(16)));
+
+Pack abs(Pack x) { return x < 0.0 ? -x : x; }
+
+// Inverse iteration with the Hessenberg H for 2P eigenvalues at once, lane l
+// (element l % 2 of pack l / 2 of each entry) holding mu[l]: the steps of one
+// solve wait on each other (a division, then the next row), those of
+// different eigenvalues do not, so that interleaved they keep the vector units
+// busy. The unit eigenvectors, in M's coordinates, go to columns
+// out[0 .. lanes) of V. `scratch`: reused storage.
+template <int P>
+void inverse_iteration(const RealEigenpairs::RowMatrix& H, const Eigen::MatrixXd& packed, const Eigen::VectorXd& tau,
+                       double scale, const double* mu_in, int lanes, double* out, std::vector<Pack>* scratch) {
+  const int n = static_cast<int>(H.rows());
+  const Pack tiny = Pack{} + kEps * scale;
+  // U of H - mu I by rows, row k's entries k..n-1 from entry offset(k); the
+  // row carried from step to step, y, and per step the multiplier and which
+  // lanes swapped rows k and k + 1 (1, else 0).
+  const auto offset = [n](int k) { return k * n - k * (k - 1) / 2; };
+  const int u_size = offset(n);
+  scratch->resize(static_cast<size_t>(P) * (u_size + 4 * n));
+  Pack* const U = scratch->data();
+  Pack* const cur = U + P * u_size;
+  Pack* const y = cur + P * n;
+  Pack* const mult = y + P * n;
+  Pack* const swapped = mult + P * n;
+  Pack mu[P];
+  for (int l = 0; l < 2 * P; ++l) mu[l / 2][l % 2] = mu_in[std::min(l, lanes - 1)];  // padded with the last
+  // LU with partial pivoting between neighbouring rows (H is Hessenberg): row
+  // k + 1 enters fresh from H, row k is carried from the step before. A zero
+  // pivot (mu exactly an eigenvalue) is replaced by a tiny one.
+  for (int j = 0; j < n; ++j)
+    for (int q = 0; q < P; ++q) cur[j * P + q] = H(0, j) - (j == 0 ? mu[q] : Pack{});
   for (int k = 0; k + 1 < n; ++k) {
-    if (std::abs(A(k + 1, k)) > std::abs(A(k, k))) {
-      A.row(k).tail(n - k).swap(A.row(k + 1).tail(n - k));
-      swapped[k] = 1;
+    const double* const fresh = H.data() + (k + 1) * n;  // row-major
+    Pack* const row = U + P * (offset(k) - k);            // row[j * P + q], j >= k
+    PackMask s[P];
+    Pack m[P];
+    for (int q = 0; q < P; ++q) {
+      const Pack a = cur[k * P + q], b = Pack{} + fresh[k];
+      s[q] = abs(b) > abs(a);
+      Pack pivot = s[q] ? b : a;
+      pivot = pivot == 0.0 ? tiny : pivot;
+      m[q] = (s[q] ? a : b) / pivot;
+      row[k * P + q] = pivot;
+      mult[k * P + q] = m[q];
+      swapped[k * P + q] = s[q] ? Pack{} + 1.0 : Pack{};
     }
-    if (A(k, k) == 0.0) A(k, k) = tiny;
-    const double m = A(k + 1, k) / A(k, k);
-    A(k + 1, k) = m;
-    A.row(k + 1).tail(n - k - 1) -= m * A.row(k).tail(n - k - 1);
+    for (int j = k + 1; j < n; ++j) {
+      for (int q = 0; q < P; ++q) {
+        const Pack f = fresh[j] - (j == k + 1 ? mu[q] : Pack{}), c = cur[j * P + q];
+        row[j * P + q] = s[q] ? f : c;
+        cur[j * P + q] = (s[q] ? c : f) - m[q] * row[j * P + q];
+      }
+    }
   }
-  if (A(n - 1, n - 1) == 0.0) A(n - 1, n - 1) = tiny;
+  Pack* const last = U + P * offset(n - 1);
+  for (int q = 0; q < P; ++q) last[q] = cur[(n - 1) * P + q] == 0.0 ? tiny : cur[(n - 1) * P + q];
   // Start from a vector with distinct entries (all ones can cancel exactly on
   // structured matrices); the second step removes what the first left of the
   // other eigenvectors (its residual is about n eps |H|, the second's ten
   // times less: tests/test_real_eigenpairs.py).
-  Eigen::VectorXd y = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
+  for (int i = 0; i < n; ++i)
+    for (int q = 0; q < P; ++q) y[i * P + q] = Pack{} + (n > 1 ? 1.0 + static_cast<double>(i) / (n - 1) : 1.0);
   for (int step = 0; step < 2; ++step) {
-    for (int k = 0; k + 1 < n; ++k) {
-      if (swapped[k]) std::swap(y(k), y(k + 1));
-      y(k + 1) -= A(k + 1, k) * y(k);
+    for (int k = 0; k + 1 < n; ++k)
+      for (int q = 0; q < P; ++q) {
+        const PackMask s = swapped[k * P + q] != 0.0;
+        const Pack a = y[k * P + q], b = y[(k + 1) * P + q];
+        y[k * P + q] = s ? b : a;
+        y[(k + 1) * P + q] = (s ? a : b) - mult[k * P + q] * y[k * P + q];
+      }
+    for (int i = n - 1; i >= 0; --i) {
+      const Pack* const row = U + P * (offset(i) - i);
+      Pack sum[P];
+      for (int q = 0; q < P; ++q) sum[q] = y[i * P + q];
+      for (int j = i + 1; j < n; ++j)
+        for (int q = 0; q < P; ++q) sum[q] -= row[j * P + q] * y[j * P + q];
+      for (int q = 0; q < P; ++q) {
+        y[i * P + q] = sum[q] / row[i * P + q];
+        // A defective or exact eigenvalue can grow y past the range of
+        // doubles: such a lane is scaled down as it grows (the rest of its
+        // right-hand side with it).
+        const PackMask over = abs(y[i * P + q]) > 1e150;
+        if (over[0] != 0 || over[1] != 0)
+          for (int r = 0; r < n; ++r) y[r * P + q] = over ? y[r * P + q] * 1e-150 : y[r * P + q];
+      }
     }
-    rhs_ = y;
-    A.triangularView<Eigen::Upper>().solveInPlace(y);
-    // A defective or exact eigenvalue can grow y past the range of doubles:
-    // then again, rescaling as it grows.
-    if (!y.allFinite()) y = scaled_back_substitution(A, rhs_);
-    const double norm = y.norm();
-    if (!(norm > 0.0) || !std::isfinite(norm)) break;
-    y /= norm;
+    for (int q = 0; q < P; ++q) {
+      Pack norm2 = Pack{};
+      for (int i = 0; i < n; ++i) norm2 += y[i * P + q] * y[i * P + q];
+      Pack inv;
+      for (int h = 0; h < 2; ++h) {
+        const double norm = std::sqrt(norm2[h]);
+        inv[h] = norm > 0.0 && std::isfinite(norm) ? 1.0 / norm : 1.0;
+      }
+      for (int i = 0; i < n; ++i) y[i * P + q] *= inv;
+    }
   }
   // Back to M's coordinates: y <- Q y, Q = H_0 ... H_{n-2}, H_k = I - tau_k v_k v_kᵀ
   // with v_k = (0, ..., 0, 1, essential_k) from row k + 1 (Eigen's packed storage).
+  for (int k = n - 2; k >= 0; --k) {
+    const double* const v = packed.data() + k * n + k + 2;  // column k below row k + 1
+    Pack s[P];
+    for (int q = 0; q < P; ++q) s[q] = y[(k + 1) * P + q];
+    for (int i = 0; i < n - k - 2; ++i)
+      for (int q = 0; q < P; ++q) s[q] += v[i] * y[(k + 2 + i) * P + q];
+    for (int q = 0; q < P; ++q) {
+      s[q] *= tau(k);
+      y[(k + 1) * P + q] -= s[q];
+    }
+    for (int i = 0; i < n - k - 2; ++i)
+      for (int q = 0; q < P; ++q) y[(k + 2 + i) * P + q] -= s[q] * v[i];
+  }
+  for (int l = 0; l < lanes; ++l)
+    for (int i = 0; i < n; ++i) out[l * n + i] = y[i * P + l / 2][l % 2];
+}
+
+}  // namespace
+
+void RealEigenpairs::eigenvectors(const double* mus, int count, Eigen::MatrixXd* V) const {
+  const int n = static_cast<int>(H_.rows());
+  V->resize(n, count);
+  const double scale = scale_ > 0.0 ? scale_ : 1.0;
   const Eigen::MatrixXd& packed = hessenberg_.packedMatrix();
   const Eigen::VectorXd& tau = hessenberg_.householderCoefficients();
-  for (int k = n - 2; k >= 0; --k) {
-    const int m = n - k - 2;
-    const double s = tau(k) * (y(k + 1) + packed.col(k).tail(m).dot(y.tail(m)));
-    y(k + 1) -= s;
-    y.tail(m) -= s * packed.col(k).tail(m);
+  // Eight lanes at a time (four packs: the fastest on 27 x 27 and 56 x 56
+  // Hessenberg matrices), the last one to three on one pack.
+  for (int c = 0; c < count;) {
+    const int lanes = std::min(count - c, count - c > 3 ? 8 : 2);
+    if (lanes > 2)
+      inverse_iteration<4>(H_, packed, tau, scale, mus + c, lanes, V->col(c).data(), &scratch_);
+    else
+      inverse_iteration<1>(H_, packed, tau, scale, mus + c, lanes, V->col(c).data(), &scratch_);
+    c += lanes;
   }
-  return y;
 }
 
 }  // namespace radialinit::poly

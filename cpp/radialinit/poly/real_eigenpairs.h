@@ -25,16 +25,18 @@ class RealEigenpairs {
   // inverse iteration with the Hessenberg matrix H = Qᵀ M Q, O(n²).
   Eigen::VectorXd eigenvector(double mu) const;
 
- private:
+  // The eigenvectors of the real eigenvalues mus[0 .. count), as the columns
+  // of *V (each as eigenvector() gives it), computed eight at a time.
+  void eigenvectors(const double* mus, int count, Eigen::MatrixXd* V) const;
+
+  // For the inverse iteration (real_eigenpairs.cpp).
   using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using Pack = double __attribute__((vector_size(16)));
+
+ private:
   Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg_;
-  // The Hessenberg matrix, kept for the inverse iteration, and that
-  // iteration's scratch: row-major, so that its row operations and
-  // back-substitution run along contiguous memory.
-  RowMatrix H_;
-  mutable RowMatrix lu_;
-  mutable Eigen::VectorXd rhs_;  // a step's right-hand side, kept for the overflow fallback
-  mutable std::vector<char> swapped_;
+  RowMatrix H_;  // the Hessenberg matrix, row-major (its rows enter the LU)
+  mutable std::vector<Pack> scratch_;
   Eigen::VectorXcd values_;
   double scale_ = 0.0;  // Frobenius norm of H
 };
