@@ -51,12 +51,12 @@ def test_matches_lapack_and_vectors_are_eigenvectors(kind):
     assert residual.max() < 1e-13
 
 
-@pytest.mark.parametrize("n", [1, 2, 5, 9, 11, 24, 27, 56])
+@pytest.mark.parametrize("n", [1, 2, 3, 8, 9, 10, 11, 12, 13, 14, 15, 27, 56])
 def test_batched_eigenvectors_are_the_one_at_a_time_ones(n):
-    """The batch runs eight lanes at a time and the last one or two on a
-    narrower kernel, each lane with its own pivoting: every count of real
-    eigenvalues (remainders 0-7 of eight) gives the vectors one at a time gives,
-    to the bit, and each is an eigenvector."""
+    """The batch runs eight lanes at a time (four to seven padded) and the last
+    one to three on a two-lane kernel, each lane with its own pivoting: every
+    count of real eigenvalues (n here; remainders 0-7 of eight) gives the
+    vectors one at a time gives, to the bit, and each is an eigenvector."""
     rng = np.random.default_rng(100 + n)
     for _ in range(20):
         M = random_matrix(rng, n, "diagonalisable")

@@ -347,8 +347,7 @@ bool TemplateSolver::roots(const std::vector<Polynomial>& eqs, Roots* roots) con
 
 bool TemplateSolver::solution_at(const Roots& roots, double value, Eigen::VectorXd* x) const {
   const PhaseScope phase(Phase::kRootRecovery);
-  const double mu = t_.action_power == 1 ? value : 1.0 / value;
-  return solution_from(roots, roots.eigen.eigenvector(mu), value, x);
+  return solution_from(roots, roots.eigen.eigenvector(eigenvalue_at(value)), value, x);
 }
 
 bool TemplateSolver::solution_from(const Roots& roots, const Eigen::Ref<const Eigen::VectorXd>& v, double value,
@@ -382,7 +381,7 @@ int TemplateSolver::solve(const std::vector<Polynomial>& eqs,
   static thread_local std::vector<double> mus;
   static thread_local Eigen::MatrixXd V;
   mus.resize(count);
-  for (int i = 0; i < count; ++i) mus[i] = t_.action_power == 1 ? r.values[i] : 1.0 / r.values[i];
+  for (int i = 0; i < count; ++i) mus[i] = eigenvalue_at(r.values[i]);
   r.eigen.eigenvectors(mus.data(), count, &V);
   int found = 0;
   Eigen::VectorXd x;

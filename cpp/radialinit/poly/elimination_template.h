@@ -78,6 +78,9 @@ class TemplateSolver {
   using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   void fill(const std::vector<Polynomial>& equations, RowMatrix* C) const;
 
+  // M's eigenvalue at the root x_a = `value` (x_a, or 1 / x_a for the action 1/x_a).
+  double eigenvalue_at(double value) const { return t_.action_power == 1 ? value : 1.0 / value; }
+
   // The unknowns from v, an eigenvector of M at the root x_a = `value`.
   bool solution_from(const Roots& roots, const Eigen::Ref<const Eigen::VectorXd>& v, double value,
                      Eigen::VectorXd* x) const;
