@@ -1,9 +1,12 @@
 """The eigenvalue kernel of the Gröbner solvers (cpp/radialinit/poly/real_eigenpairs.*):
-Hessenberg + Francis double-shift QR for the eigenvalues, inverse iteration for
+Hessenberg form by elimination (Householder where the elimination grows the
+entries) + Francis double-shift QR for the eigenvalues, inverse iteration for
 the eigenvectors of the real ones. Checked against numpy (LAPACK) on seeded
 random matrices of the action-matrix sizes. Measured over 400 matrices per
-kind: eigenvalue mismatch to LAPACK p95 0.9-1.3e-14 (max 1.3e-13), relative
-eigenvector residual p95 0.9-1.6e-15 (max 7.9e-15); the bounds are 10-100x that."""
+kind and size (3, 16, 24, 27, 52, 56): eigenvalue mismatch to LAPACK p95
+1.0-2.7e-14 (max 3.6e-13), relative eigenvector residual p95 1.1-1.9e-15
+(max 2.3e-14); with Householder reflectors throughout (before session 21)
+0.9-1.3e-14 (1.4e-13) and 0.9-1.7e-15 (4.9e-15). The bounds are 4-100x that."""
 
 import numpy as np
 import pytest
@@ -93,6 +96,43 @@ def test_special_matrices(M, expected):
     assert np.allclose(np.sort_complex(w), np.sort_complex(np.array(expected, dtype=complex)), atol=1e-5)
     for mu, v in zip(real, V.T):
         assert np.linalg.norm(M @ v - mu * v) < 1e-5 * max(1.0, np.linalg.norm(M))
+
+
+def check_against_lapack(M):
+    w, real, V = _core.real_eigenpairs(M)
+    assert eigenvalue_mismatch(w, np.linalg.eigvals(M)) < 1e-12
+    assert real.size > 0
+    assert np.allclose(np.linalg.norm(V, axis=0), 1.0)
+    assert np.max(np.linalg.norm(M @ V - V * real, axis=0)) < 1e-13 * np.linalg.norm(M)
+
+
+def test_elimination_swaps_rows_and_skips_reduced_columns():
+    """A permuted block-triangular matrix: the elimination swaps the largest
+    entry below the diagonal up, meets columns with nothing left to reduce
+    (the zero block), and the eigenvectors go back through both."""
+    rng = np.random.default_rng(6)
+    n, m = 12, 5
+    B = np.zeros((n, n))
+    B[:m, :m] = random_matrix(rng, m, "diagonalisable")
+    B[m:, m:] = random_matrix(rng, n - m, "diagonalisable")
+    B[:m, m:] = rng.standard_normal((m, n - m))
+    P = np.eye(n)[rng.permutation(n)]
+    check_against_lapack(P @ B @ P.T)
+
+
+def test_growing_elimination_falls_back_to_householder():
+    """Wilkinson's matrix for Gaussian elimination (1 on the diagonal, -1
+    below it, a last column of ones; 30 x 30, complex eigenvalues), coupled
+    to four real ones: the elimination would grow the entries 29-fold, past
+    the 10 it may (kMaxGrowth), so Householder reflectors reduce the matrix,
+    and the vectors of the real eigenvalues go back through them."""
+    n = 30
+    M = np.zeros((n + 4, n + 4))
+    M[:n, :n] = np.eye(n) - np.tril(np.ones((n, n)), -1)
+    M[:n, n - 1] = 1.0
+    M[n:, n:] = np.diag([0.2, 0.4, 0.6, 0.8])
+    M[:n, n:] = np.random.default_rng(7).uniform(-1.0, 1.0, (n, 4))
+    check_against_lapack(M)
 
 
 def test_companion_matrix_roots():

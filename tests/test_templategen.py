@@ -5,6 +5,7 @@ rank condition of eqs 4-8) on an instance other than the one they were built on.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import sys
 from pathlib import Path
@@ -122,11 +123,16 @@ def test_e_l_6pt_templates_inside_the_support(problem, name):
 
 def test_f_l1l2_9pt_template_inside_its_grown_support():
     """F33 = 1's template: the equations inside their support grown by λ1, λ1²
-    (88 x 104, action λ2, 27 = 24 + 3 eigenpairs); the support alone is too small."""
+    (action λ2, 27 = 24 + 3 eigenpairs), without the 11 of the box's 88 rows
+    that are combinations of the others: 77 x 104, as many rows as the E and
+    R pivots and the P-only rank need; the support alone is too small."""
     t, _ = generated("f_l1l2_9pt")["f_l1l2_9pt_box"]
-    assert t.shape == (88, 104) and (t.num_r, t.dim, t.action_variable, t.action_power) == (36, 27, 3, 1)
+    assert t.shape == (77, 104) and (t.num_r, t.dim, t.action_variable, t.action_power) == (36, 27, 3, 1)
+    assert len(t.rows) == t.num_e + t.num_r + t.num_p - t.dim
     eqs = gen_templates.instance(gen_templates.problem_module("f_l1l2_9pt"))
     assert set(t.columns) <= set(template.support_box(eqs, ((0, 0, 1, 0), (0, 0, 2, 0))))
+    whole = dataclasses.replace(f9.box_variant("whole"), reduce=False)
+    assert template.build(whole, eqs).shape == (88, 104)
     plain = template.support_box_variant("plain", eqs, 3, 1, 24, "")
     with pytest.raises(ArithmeticError):
         template.build(plain, eqs)

@@ -124,16 +124,16 @@ def support_box_multipliers(eqs: list[Poly], grow: tuple = ()) -> list[list]:
 
 
 def support_box_variant(name: str, eqs: list[Poly], action_variable: int, action_power: int, dim: int,
-                        doc: str, grow: tuple = ()) -> Variant:
+                        doc: str, grow: tuple = (), reduce: bool | str = False) -> Variant:
     """The variant of the support box (support_box_multipliers): P is every box
     monomial whose image under the action (x_a or 1/x_a) is in the box too;
     `dim` may exceed the number of solutions (a redundant solving set: the
-    spurious eigenpairs fail the solver's own checks)."""
+    spurious eigenpairs fail the solver's own checks). `reduce`: as Variant's."""
     box = support_box(eqs, grow)
     inside = set(box)
     P = [m for m in box if m[action_variable] + action_power >= 0 and act(m, action_variable, action_power) in inside]
     return Variant(name, support_box_multipliers(eqs, grow), action_variable, dim, "selection", P,
-                   sparse_order=True, doc=doc, action_power=action_power)
+                   reduce=reduce, sparse_order=True, doc=doc, action_power=action_power)
 
 
 def expand(eqs: list[Poly], multipliers: list) -> list[Row]:

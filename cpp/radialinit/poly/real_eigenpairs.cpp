@@ -11,6 +11,12 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
+// The largest growth of the entries (max |H| / max |M|) the elimination may
+// have; past it, Householder reflectors reduce M instead. The action matrices
+// of e_l_6pt's box grow by at most 2.3 (311 of them), random matrices by
+// 1.6–4.5; Wilkinson's matrix for Gaussian elimination, by n - 1.
+constexpr double kMaxGrowth = 10.0;
+
 // Eigenvalues of [[a, b], [c, d]].
 void two_by_two(double a, double b, double c, double d, std::complex<double>* w1,
                 std::complex<double>* w2) {
@@ -132,14 +138,78 @@ bool hessenberg_eigenvalues(Eigen::MatrixXd& T, double scale, Eigen::VectorXcd* 
   return w->allFinite();
 }
 
+// Reduction of A to upper Hessenberg form H = Y A Y⁻¹ by stabilised
+// elementary similarity transformations (Wilkinson, The Algebraic Eigenvalue
+// Problem, §6.8; EISPACK's ELMHES): at column k, rows and columns k+1 and
+// pivots[k] swap (the largest entry below the diagonal to k+1), then
+// G = I - m e_{k+1}ᵀ with |m_i| <= 1 zeroes the column below the subdiagonal:
+// A <- G A G⁻¹, rows i -= m_i row k+1, then column k+1 += A m. Half the
+// arithmetic of Householder reflectors. On return A holds H on and above the
+// subdiagonal and the multipliers m below it.
+void elimination_hessenberg(Eigen::MatrixXd& A, std::vector<int>* pivots) {
+  const int n = static_cast<int>(A.rows());
+  double* const a = A.data();  // column-major
+  pivots->assign(std::max(n - 2, 0), 0);
+  for (int k = 0; k + 2 < n; ++k) {
+    double* const ck = a + k * n;
+    int p = k + 1;
+    for (int i = k + 2; i < n; ++i)
+      if (std::abs(ck[i]) > std::abs(ck[p])) p = i;
+    (*pivots)[k] = p;
+    if (ck[p] == 0.0) continue;  // the column is reduced already
+    if (p != k + 1) {
+      for (int j = k; j < n; ++j) std::swap(a[j * n + p], a[j * n + k + 1]);
+      std::swap_ranges(a + p * n, a + (p + 1) * n, a + (k + 1) * n);
+    }
+    const double inv = 1.0 / ck[k + 1];
+    bool any = false;
+    for (int i = k + 2; i < n; ++i) {
+      ck[i] *= inv;
+      any = any || ck[i] != 0.0;
+    }
+    if (!any) continue;
+    for (int j = k + 1; j < n; ++j) {
+      double* const cj = a + j * n;
+      const double r = cj[k + 1];
+      for (int i = k + 2; i < n; ++i) cj[i] -= ck[i] * r;
+    }
+    // Column k+1 += A m over the nonzero multipliers, four columns a pass.
+    double* const c1 = a + (k + 1) * n;
+    int nz[4], count = 0;
+    for (int i = k + 2; i <= n; ++i) {
+      if (i < n && ck[i] != 0.0) nz[count++] = i;
+      if (count == 4 || (i == n && count > 0)) {
+        for (int q = count; q < 4; ++q) nz[q] = nz[0];
+        const double m0 = ck[nz[0]], m1 = count > 1 ? ck[nz[1]] : 0.0, m2 = count > 2 ? ck[nz[2]] : 0.0,
+                     m3 = count > 3 ? ck[nz[3]] : 0.0;
+        const double *x0 = a + nz[0] * n, *x1 = a + nz[1] * n, *x2 = a + nz[2] * n, *x3 = a + nz[3] * n;
+        for (int r = 0; r < n; ++r) c1[r] += (m0 * x0[r] + m1 * x1[r]) + (m2 * x2[r] + m3 * x3[r]);
+        count = 0;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 bool RealEigenpairs::compute(const Eigen::MatrixXd& M) {
   if (M.rows() != M.cols() || M.rows() == 0 || !M.allFinite()) return false;
-  hessenberg_.compute(M);
-  H_ = hessenberg_.matrixH();
+  Reduction& r = reduction_;
+  r.packed = M;
+  r.tau.resize(0);
+  elimination_hessenberg(r.packed, &r.pivots);
+  Eigen::MatrixXd T = r.packed.triangularView<Eigen::Upper>();
+  if (T.rows() > 1) T.diagonal(-1) = r.packed.diagonal(-1);
+  // The elimination's backward error grows with its growth of the entries:
+  // past kMaxGrowth, Householder reflectors (backward stable) instead.
+  if (!(T.cwiseAbs().maxCoeff() <= kMaxGrowth * M.cwiseAbs().maxCoeff())) {
+    householder_.compute(M);
+    r.packed = householder_.packedMatrix();
+    r.tau = householder_.householderCoefficients();
+    T = householder_.matrixH();
+  }
+  H_ = T;
   scale_ = H_.norm();
-  Eigen::MatrixXd T = H_;
   return hessenberg_eigenvalues(T, scale_ > 0.0 ? scale_ : 1.0, &values_);
 }
 
@@ -158,6 +228,55 @@ using PackMask = long long __attribute__((vector_size(16)));
 
 Pack abs(Pack x) { return x < 0.0 ? -x : x; }
 
+// Scales each lane of the n-vector y (P packs an entry) to unit 2-norm.
+template <int P>
+void normalize(Pack* y, int n) {
+  for (int q = 0; q < P; ++q) {
+    Pack norm2 = Pack{};
+    for (int i = 0; i < n; ++i) norm2 += y[i * P + q] * y[i * P + q];
+    Pack inv;
+    for (int h = 0; h < 2; ++h) {
+      const double norm = std::sqrt(norm2[h]);
+      inv[h] = norm > 0.0 && std::isfinite(norm) ? 1.0 / norm : 1.0;
+    }
+    for (int i = 0; i < n; ++i) y[i * P + q] *= inv;
+  }
+}
+
+// y <- Y⁻¹ y for the elimination's H = Y M Y⁻¹: Y⁻¹ = P_0 G_0⁻¹ ... P_{n-3}
+// G_{n-3}⁻¹ (elimination_hessenberg), G_k⁻¹ = I + m_k e_{k+1}ᵀ.
+template <int P>
+void from_elimination(const Eigen::MatrixXd& packed, const std::vector<int>& pivots, Pack* y, int n) {
+  for (int k = n - 3; k >= 0; --k) {
+    const double* const m = packed.data() + k * n;  // column k below row k + 1
+    for (int i = k + 2; i < n; ++i)
+      for (int q = 0; q < P; ++q) y[i * P + q] += m[i] * y[(k + 1) * P + q];
+    const int p = pivots[k];
+    if (p != k + 1)
+      for (int q = 0; q < P; ++q) std::swap(y[p * P + q], y[(k + 1) * P + q]);
+  }
+}
+
+// y <- Q y for Householder's H = Qᵀ M Q: Q = H_0 ... H_{n-2}, H_k = I - tau_k
+// v_k v_kᵀ with v_k = (0, ..., 0, 1, essential_k) from row k + 1 (Eigen's
+// packed storage).
+template <int P>
+void from_householder(const Eigen::MatrixXd& packed, const Eigen::VectorXd& tau, Pack* y, int n) {
+  for (int k = n - 2; k >= 0; --k) {
+    const double* const v = packed.data() + k * n + k + 2;  // column k below row k + 1
+    Pack s[P];
+    for (int q = 0; q < P; ++q) s[q] = y[(k + 1) * P + q];
+    for (int i = 0; i < n - k - 2; ++i)
+      for (int q = 0; q < P; ++q) s[q] += v[i] * y[(k + 2 + i) * P + q];
+    for (int q = 0; q < P; ++q) {
+      s[q] *= tau(k);
+      y[(k + 1) * P + q] -= s[q];
+    }
+    for (int i = 0; i < n - k - 2; ++i)
+      for (int q = 0; q < P; ++q) y[(k + 2 + i) * P + q] -= s[q] * v[i];
+  }
+}
+
 // Inverse iteration with the Hessenberg H for 2P eigenvalues at once, lane l
 // (element l % 2 of pack l / 2 of each entry) holding mu[l]: the steps of one
 // solve wait on each other (a division, then the next row), those of
@@ -165,8 +284,7 @@ Pack abs(Pack x) { return x < 0.0 ? -x : x; }
 // busy. The unit eigenvectors, in M's coordinates, go to columns
 // out[0 .. lanes) of V. `scratch`: reused storage.
 template <int P>
-void inverse_iteration(const RealEigenpairs::RowMatrix& H, const Eigen::MatrixXd& packed, const Eigen::VectorXd& tau,
-                       double scale, const double* mu_in, int lanes, double* out, std::vector<Pack>* scratch) {
+void inverse_iteration(const RealEigenpairs::RowMatrix& H, const RealEigenpairs::Reduction& reduction, double scale, const double* mu_in, int lanes, double* out, std::vector<Pack>* scratch) {
   const int n = static_cast<int>(H.rows());
   const Pack tiny = Pack{} + kEps * scale;
   // U of H - mu I by rows, row k's entries k..n-1 from entry offset(k); the
@@ -242,32 +360,13 @@ void inverse_iteration(const RealEigenpairs::RowMatrix& H, const Eigen::MatrixXd
           for (int r = 0; r < n; ++r) y[r * P + q] = over ? y[r * P + q] * 1e-150 : y[r * P + q];
       }
     }
-    for (int q = 0; q < P; ++q) {
-      Pack norm2 = Pack{};
-      for (int i = 0; i < n; ++i) norm2 += y[i * P + q] * y[i * P + q];
-      Pack inv;
-      for (int h = 0; h < 2; ++h) {
-        const double norm = std::sqrt(norm2[h]);
-        inv[h] = norm > 0.0 && std::isfinite(norm) ? 1.0 / norm : 1.0;
-      }
-      for (int i = 0; i < n; ++i) y[i * P + q] *= inv;
-    }
+    normalize<P>(y, n);
   }
-  // Back to M's coordinates: y <- Q y, Q = H_0 ... H_{n-2}, H_k = I - tau_k v_k v_kᵀ
-  // with v_k = (0, ..., 0, 1, essential_k) from row k + 1 (Eigen's packed storage).
-  for (int k = n - 2; k >= 0; --k) {
-    const double* const v = packed.data() + k * n + k + 2;  // column k below row k + 1
-    Pack s[P];
-    for (int q = 0; q < P; ++q) s[q] = y[(k + 1) * P + q];
-    for (int i = 0; i < n - k - 2; ++i)
-      for (int q = 0; q < P; ++q) s[q] += v[i] * y[(k + 2 + i) * P + q];
-    for (int q = 0; q < P; ++q) {
-      s[q] *= tau(k);
-      y[(k + 1) * P + q] -= s[q];
-    }
-    for (int i = 0; i < n - k - 2; ++i)
-      for (int q = 0; q < P; ++q) y[(k + 2 + i) * P + q] -= s[q] * v[i];
-  }
+  if (reduction.tau.size() > 0)
+    from_householder<P>(reduction.packed, reduction.tau, y, n);
+  else
+    from_elimination<P>(reduction.packed, reduction.pivots, y, n);
+  normalize<P>(y, n);  // the elimination's Y is not orthogonal
   for (int l = 0; l < lanes; ++l)
     for (int i = 0; i < n; ++i) out[l * n + i] = y[i * P + l / 2][l % 2];
 }
@@ -278,16 +377,14 @@ void RealEigenpairs::eigenvectors(const double* mus, int count, Eigen::MatrixXd*
   const int n = static_cast<int>(H_.rows());
   V->resize(n, count);
   const double scale = scale_ > 0.0 ? scale_ : 1.0;
-  const Eigen::MatrixXd& packed = hessenberg_.packedMatrix();
-  const Eigen::VectorXd& tau = hessenberg_.householderCoefficients();
   // Eight lanes at a time (four packs: the fastest on 27 x 27 and 56 x 56
   // Hessenberg matrices), the last one to three on one pack.
   for (int c = 0; c < count;) {
     const int lanes = std::min(count - c, count - c > 3 ? 8 : 2);
     if (lanes > 2)
-      inverse_iteration<4>(H_, packed, tau, scale, mus + c, lanes, V->col(c).data(), &scratch_);
+      inverse_iteration<4>(H_, reduction_, scale, mus + c, lanes, V->col(c).data(), &scratch_);
     else
-      inverse_iteration<1>(H_, packed, tau, scale, mus + c, lanes, V->col(c).data(), &scratch_);
+      inverse_iteration<1>(H_, reduction_, scale, mus + c, lanes, V->col(c).data(), &scratch_);
     c += lanes;
   }
 }

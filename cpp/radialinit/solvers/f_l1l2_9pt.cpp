@@ -9,7 +9,7 @@
 // least-squares 8-point F), as in f_l_8pt, and from how near the points are to
 // a solution with F33 = 0 (f33_zero_residual); near a plane or a pure rotation,
 // where that estimate is not determined, both charts solve (kNearDegenerate).
-// F33 = 1 solves on the 88 x 104 template inside its support box (27
+// F33 = 1 solves on the 77 x 104 template inside its support box (27
 // eigenpairs for 24 solutions: the spurious ones fit no sample and are
 // dropped), near a plane or a pure rotation on the seed's 383 x 352. F32 = 1
 // solves on its 68 x 101 support box (33 eigenpairs) where that solve looks
@@ -429,7 +429,7 @@ int solve_with(const poly::TemplateSolver& f33_solver, ChartChoice choice, const
   return static_cast<int>(out->size());
 }
 
-// F33 = 1 on the 88 x 104 template inside its support box (f_l1l2_9pt.py
+// F33 = 1 on the 77 x 104 template inside its support box (f_l1l2_9pt.py
 // box_variant), F32 = 1 on its 485 x 461, its support box and its 280 x 304.
 const poly::TemplateSolver& f33_solver() {
   static const poly::TemplateSolver solver(templates::f_l1l2_9pt_box::data(), chart_f33().space);

@@ -95,19 +95,23 @@ def permissible() -> list[tuple]:
 
 def box_variant(name: str) -> Variant:
     """The template inside the support box grown by λ1 and λ1² (template.support_box):
-    88 x 104 with λ2 as the action variable, 27 eigenpairs for the 24 solutions
-    (a redundant solving set). The union support alone (52 monomials), and it
-    grown by any one variable or by any other product of two, reduce with no
-    action (a scratch search over the eight actions x_v, 1/x_v)."""
+    77 x 104 with λ2 as the action variable, 27 eigenpairs for the 24 solutions
+    (a redundant solving set). The box has 88 rows; 11 of them are linear
+    combinations of the others (its 49 P-only rows have rank 38) and are
+    dropped: as accurate, 5-10 % faster (README, "Session 21"). The union
+    support alone (52 monomials), and it grown by any one variable or by any
+    other product of two, reduce with no action (a scratch search over the
+    eight actions x_v, 1/x_v)."""
     return support_box_variant(name, equations(np.random.default_rng(0), zp.DEFAULT_PRIME), L2, 1, 27,
                                "the equations inside their support box grown by λ1 and λ1², action λ2, "
-                               "27 eigenpairs for 24 solutions", grow=((0, 0, 1, 0), (0, 0, 2, 0)))
+                               "27 eigenpairs for 24 solutions, dependent rows dropped",
+                               grow=((0, 0, 1, 0), (0, 0, 2, 0)), reduce="dependent")
 
 
 def variants() -> list[Variant]:
     """The seed's template (benchmark-only since session 10: f_l1l2_9pt_seed)
     and its greedy reductions; the solver's F33 = 1 template is box_variant's
-    (88 x 104): 2.6x its 24 x 24 eigenvalue reference against 7x for the seed's,
+    (77 x 104; 88 x 104 before session 21): 2.6x its 24 x 24 eigenvalue reference against 7x for the seed's,
     0.00 % of 2000 generic instances off by > 1e-6 against 0.25 % (README)."""
     seed = seed_multipliers()
     return [
