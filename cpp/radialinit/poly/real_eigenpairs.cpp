@@ -173,19 +173,21 @@ void elimination_hessenberg(Eigen::MatrixXd& A, std::vector<int>* pivots) {
       const double r = cj[k + 1];
       for (int i = k + 2; i < n; ++i) cj[i] -= ck[i] * r;
     }
-    // Column k+1 += A m over the nonzero multipliers, four columns a pass.
+    // Column k+1 += A m over the nonzero multipliers, four columns a pass
+    // (a short group padded with its first column, times 0).
     double* const c1 = a + (k + 1) * n;
-    int nz[4], count = 0;
-    for (int i = k + 2; i <= n; ++i) {
-      if (i < n && ck[i] != 0.0) nz[count++] = i;
-      if (count == 4 || (i == n && count > 0)) {
-        for (int q = count; q < 4; ++q) nz[q] = nz[0];
-        const double m0 = ck[nz[0]], m1 = count > 1 ? ck[nz[1]] : 0.0, m2 = count > 2 ? ck[nz[2]] : 0.0,
-                     m3 = count > 3 ? ck[nz[3]] : 0.0;
-        const double *x0 = a + nz[0] * n, *x1 = a + nz[1] * n, *x2 = a + nz[2] * n, *x3 = a + nz[3] * n;
-        for (int r = 0; r < n; ++r) c1[r] += (m0 * x0[r] + m1 * x1[r]) + (m2 * x2[r] + m3 * x3[r]);
-        count = 0;
+    for (int i = k + 2; i < n;) {
+      int col[4], count = 0;
+      for (; i < n && count < 4; ++i)
+        if (ck[i] != 0.0) col[count++] = i;
+      if (count == 0) break;
+      double m[4];
+      for (int q = 0; q < 4; ++q) {
+        m[q] = q < count ? ck[col[q]] : 0.0;
+        if (q >= count) col[q] = col[0];
       }
+      const double *x0 = a + col[0] * n, *x1 = a + col[1] * n, *x2 = a + col[2] * n, *x3 = a + col[3] * n;
+      for (int r = 0; r < n; ++r) c1[r] += (m[0] * x0[r] + m[1] * x1[r]) + (m[2] * x2[r] + m[3] * x3[r]);
     }
   }
 }
